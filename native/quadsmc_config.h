@@ -1,0 +1,40 @@
+/* quadsmc_config.h - the real type of the core and the math functions that go with it.
+ *
+ * Build with -DQS_USE_FLOAT to make every per-step computation single precision
+ * (flight-controller targets); the default is double. Nothing here allocates or has state. */
+#ifndef QUADSMC_CONFIG_H
+#define QUADSMC_CONFIG_H
+
+#include <math.h>
+
+#ifdef QS_USE_FLOAT
+typedef float qs_real;
+#define QS_R(x) x##f
+#define QS_SIN sinf
+#define QS_COS cosf
+#define QS_TAN tanf
+#define QS_ATAN atanf
+#define QS_SQRT sqrtf
+#define QS_EXP expf
+#define QS_EXPM1 expm1f
+#define QS_LOG logf
+#define QS_POW powf
+#define QS_FABS fabsf
+#else
+typedef double qs_real;
+#define QS_R(x) x
+#define QS_SIN sin
+#define QS_COS cos
+#define QS_TAN tan
+#define QS_ATAN atan
+#define QS_SQRT sqrt
+#define QS_EXP exp
+#define QS_EXPM1 expm1
+#define QS_LOG log
+#define QS_POW pow
+#define QS_FABS fabs
+#endif
+
+#define QS_PI QS_R(3.14159265358979323846)
+
+#endif /* QUADSMC_CONFIG_H */

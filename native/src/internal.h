@@ -1,0 +1,49 @@
+/* internal.h - small numeric helpers shared by the core's files (not part of the public API). */
+#ifndef QUADSMC_INTERNAL_H
+#define QUADSMC_INTERNAL_H
+
+#include "quadsmc.h"
+
+/* sgn(v) in {-1, 0, 1} */
+static inline qs_real qs_sgn(qs_real v)
+{
+    return (qs_real)((v > 0) - (v < 0));
+}
+
+/* sign-preserving power sig^a(v) = |v|^a sgn(v); sig^0 is sgn */
+static inline qs_real qs_sig(qs_real v, qs_real a)
+{
+    if (v == 0)
+        return 0;
+    return QS_POW(QS_FABS(v), a) * qs_sgn(v);
+}
+
+/* saturation sat(v) = clamp(v, -1, 1) */
+static inline qs_real qs_sat(qs_real v)
+{
+    return v > 1 ? 1 : (v < -1 ? -1 : v);
+}
+
+/* Horizontal FTSMC channel (y/roll or x/pitch): everything eqs. (10)-(28) need at one tick. */
+typedef struct {
+    qs_real position, velocity;      /* y, y_dot (or x, x_dot) */
+    qs_real angle, angle_rate;       /* phi, phi_dot (or theta, theta_dot) */
+    qs_real reference;               /* y_d (or x_d) */
+    qs_real sign;                    /* +1: acceleration +(g+r) tan(angle); -1: the minus of eq. (1) */
+    qs_real g_plus_r, r_dot, r_ddot; /* eq. (3), (20) */
+    qs_real gamma[3];                /* the channel's Gamma and its first two derivatives */
+    qs_real gamma_angle;             /* Gamma of the angle channel */
+    qs_real other_angle;             /* cos^2 of this angle replaces cos^2(angle) in the printed eq. (42) */
+} qs_ftsmc_inputs;
+
+typedef struct {
+    qs_real torque;
+    qs_real surface;      /* s_e */
+    qs_real error;        /* e */
+    qs_real angle_d;      /* desired angle of eq. (16) */
+} qs_ftsmc_outputs;
+
+void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *flags,
+                             int printed_pitch, const qs_ftsmc_inputs *in, qs_ftsmc_outputs *out);
+
+#endif /* QUADSMC_INTERNAL_H */

@@ -1,0 +1,105 @@
+/* metrics.c - streaming metrics: updated one sample at a time, so batch runs need no trajectory. */
+#include "internal.h"
+
+void qs_axis_metrics_init(qs_axis_metrics *m, qs_real reference, qs_real initial_value)
+{
+    m->reference = reference;
+    m->step = reference - initial_value;
+    m->t_first = m->t_prev = 0;
+    m->abs_prev = m->e_last = 0;
+    m->iae = m->ise = m->itae = 0;
+    m->settled_since_2 = m->settled_since_5 = -1;
+    m->peak_beyond = 0;
+    m->n = 0;
+}
+
+/* A sample is outside a band when |e| >= fraction |step| (the rule of python-control's
+ * step_info); the settling time is the first sample after the last one outside. */
+static void update_band(qs_real *settled_since, qs_real abs_e, qs_real band, qs_real t)
+{
+    if (abs_e >= band)
+        *settled_since = -1;
+    else if (*settled_since < 0)
+        *settled_since = t;
+}
+
+/* IAE, ISE, ITAE by the trapezoidal rule on the samples; e = value - reference. */
+void qs_axis_metrics_update(qs_axis_metrics *m, qs_real t, qs_real value)
+{
+    const qs_real e = value - m->reference;
+    const qs_real abs_e = QS_FABS(e);
+    const qs_real abs_step = QS_FABS(m->step);
+    const qs_real beyond = e * qs_sgn(m->step);
+
+    if (m->n == 0) {
+        m->t_first = t;
+    } else {
+        const qs_real h = t - m->t_prev;
+        m->iae += QS_R(0.5) * h * (abs_e + m->abs_prev);
+        m->ise += QS_R(0.5) * h * (e * e + m->e_last * m->e_last);
+        m->itae += QS_R(0.5) * h * (t * abs_e + m->t_prev * m->abs_prev);
+    }
+    update_band(&m->settled_since_2, abs_e, QS_R(0.02) * abs_step, t);
+    update_band(&m->settled_since_5, abs_e, QS_R(0.05) * abs_step, t);
+    if (beyond > m->peak_beyond)
+        m->peak_beyond = beyond;
+    m->t_prev = t;
+    m->abs_prev = abs_e;
+    m->e_last = e;
+    m->n += 1;
+}
+
+void qs_axis_metrics_finish(const qs_axis_metrics *m, qs_axis_result *out)
+{
+    const qs_real duration = m->t_prev - m->t_first;
+    const qs_real abs_step = QS_FABS(m->step);
+    out->iae = m->iae;
+    out->ise = m->ise;
+    out->itae = m->itae;
+    out->rmse = duration > 0 ? QS_SQRT(m->ise / duration) : QS_FABS(m->e_last);
+    out->settling_time_2pct = m->settled_since_2;
+    out->settling_time_5pct = m->settled_since_5;
+    out->overshoot_pct = abs_step > 0 ? 100 * m->peak_beyond / abs_step : 0;
+    out->final_error = m->e_last;
+}
+
+void qs_control_metrics_init(qs_control_metrics *m, qs_real offset)
+{
+    m->offset = offset;
+    m->t_prev = m->v_prev = m->t_first = 0;
+    m->effort = m->total_variation = 0;
+    m->sign_changes = 0;
+    m->last_sign = 0;
+    m->n = 0;
+}
+
+/* Effort integrates (v - offset)^2 exactly under the zero-order hold: each value holds until the
+ * next sample. Sign changes count flips of sgn(v - offset), zeros skipped. */
+void qs_control_metrics_update(qs_control_metrics *m, qs_real t, qs_real value)
+{
+    const qs_real w = value - m->offset;
+    const int sign = (w > 0) - (w < 0);
+    if (m->n == 0) {
+        m->t_first = t;
+    } else {
+        const qs_real held = m->v_prev - m->offset;
+        m->effort += (t - m->t_prev) * held * held;
+        m->total_variation += QS_FABS(value - m->v_prev);
+    }
+    if (sign != 0) {
+        if (m->last_sign != 0 && sign != m->last_sign)
+            m->sign_changes += 1;
+        m->last_sign = sign;
+    }
+    m->t_prev = t;
+    m->v_prev = value;
+    m->n += 1;
+}
+
+void qs_control_metrics_finish(const qs_control_metrics *m, qs_control_result *out)
+{
+    const qs_real duration = m->t_prev - m->t_first;
+    out->effort = m->effort;
+    out->total_variation = m->total_variation;
+    out->sign_changes_per_s = duration > 0 ? (qs_real)m->sign_changes / duration : 0;
+}

@@ -1,0 +1,206 @@
+"""Scenarios: TOML files validated into frozen dataclasses, presets, dotted-key overrides.
+
+    scenario = load_scenario("paper")                      # a preset
+    scenario = load_scenario("my.toml", overrides={"ftsmc.k_1y": 3})
+
+Every key is checked: unknown keys, wrong types, non-finite or out-of-range values raise a
+ScenarioError whose one-line message names the key, the value and what is allowed.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+from dataclasses import dataclass
+from importlib import resources
+from typing import Any, Dict, List, Mapping, Optional
+
+import tomli_w
+
+from .params import (Altitude, Disturbances, Ftsmc, Initial, Ntsmc, Plant, Reference, Sim,
+                     Yaw, table)
+from .schema import ScenarioError, rule_of
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "preset_names", "parse_overrides",
+           "scenario_to_toml"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete, validated simulation setup."""
+    name: str = "custom"
+    description: str = ""
+    plant: Plant = table(Plant)
+    initial: Initial = table(Initial)
+    reference: Reference = table(Reference)
+    disturbance: Disturbances = table(Disturbances)
+    altitude: Altitude = table(Altitude)
+    yaw: Yaw = table(Yaw)
+    ftsmc: Ftsmc = table(Ftsmc)
+    ntsmc: Ntsmc = table(Ntsmc)
+    sim: Sim = table(Sim)
+
+    def replace(self, **changes: Any) -> "Scenario":
+        return dataclasses.replace(self, **changes)
+
+
+PRESET_PACKAGE = "quadsmc.scenarios"
+
+
+def preset_names() -> List[str]:
+    """The built-in presets, sorted."""
+    files = resources.files(PRESET_PACKAGE).iterdir()
+    return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
+
+
+def _read_toml(name_or_path: str) -> Dict[str, Any]:
+    if os.path.exists(name_or_path) or name_or_path.endswith(".toml"):
+        try:
+            with open(name_or_path, "rb") as f:
+                return tomllib.load(f)
+        except FileNotFoundError:
+            raise ScenarioError(f"scenario file {name_or_path!r} does not exist") from None
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ScenarioError(f"scenario file {name_or_path!r}: {exc}") from None
+    if name_or_path in preset_names():
+        text = resources.files(PRESET_PACKAGE).joinpath(name_or_path + ".toml").read_text("utf-8")
+        return tomllib.loads(text)
+    raise ScenarioError(f"scenario {name_or_path!r} is neither a file nor a preset; presets: "
+                        + ", ".join(preset_names()))
+
+
+def _expand_inherit(raw: Dict[str, Any], seen: tuple = ()) -> Dict[str, Any]:
+    """`base = "paper"` at the top of a file starts from that preset (or file)."""
+    base = raw.pop("base", None)
+    if base is None:
+        return raw
+    if not isinstance(base, str):
+        raise ScenarioError(f"base = {base!r}: must be a preset name or a file path")
+    if base in seen:
+        raise ScenarioError(f"base = {base!r}: circular inheritance")
+    merged = _expand_inherit(_read_toml(base), seen + (base,))
+    _deep_update(merged, raw)
+    return merged
+
+
+def _deep_update(target: Dict[str, Any], source: Mapping[str, Any]) -> None:
+    for key, value in source.items():
+        if isinstance(value, dict) and isinstance(target.get(key), dict):
+            _deep_update(target[key], value)
+        else:
+            target[key] = value
+
+
+def _build(cls: type, raw: Any, prefix: str) -> Any:
+    """Validate one table into the dataclass cls; nested tables recurse."""
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{prefix or 'scenario'} = {raw!r}: must be a table")
+    raw = dict(raw)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    values: Dict[str, Any] = {}
+    variants = getattr(cls, "VARIANTS", None)
+    if variants and "variant" in raw:
+        variant = raw.pop("variant")
+        if variant not in variants:
+            raise ScenarioError(f"{prefix}variant = {variant!r}: must be one of "
+                                + ", ".join(repr(v) for v in variants))
+        values.update(variants[variant])
+    for key, value in raw.items():
+        if key not in fields:
+            allowed = list(fields) + (["variant"] if variants else [])
+            raise ScenarioError(f"unknown key {prefix}{key!r}; allowed keys in "
+                                f"[{prefix.rstrip('.') or 'top level'}]: " + ", ".join(allowed))
+        field = fields[key]
+        if "table" in field.metadata:
+            values[key] = _build(field.metadata["table"], value, f"{prefix}{key}.")
+        elif field.type in ("str", str) and "rule" not in field.metadata:
+            if not isinstance(value, str):
+                raise ScenarioError(f"{prefix}{key} = {value!r}: must be a string")
+            values[key] = value
+        else:
+            values[key] = rule_of(field).check(prefix + key, value)
+    return cls(**values)
+
+
+def _check_cross_fields(sc: Scenario) -> None:
+    """Rules that tie several keys together."""
+    for loop in Ntsmc.LOOPS:
+        p, q = getattr(sc.ntsmc, f"p_{loop}"), getattr(sc.ntsmc, f"q_{loop}")
+        if not 1.0 < p / q <= 2.0:
+            raise ScenarioError(
+                f"ntsmc.p_{loop} / ntsmc.q_{loop} = {p!r}/{q!r}: must satisfy 1 < p/q <= 2 "
+                "(Feng et al. need 1 < p/q < 2; 2 is the literal Table 1 value)")
+    steps = sc.sim.duration * sc.sim.control_rate_hz * sc.sim.substeps
+    if steps > Sim.MAX_STEPS:
+        raise ScenarioError(f"sim.duration * sim.control_rate_hz * sim.substeps = {steps:.3g}: "
+                            f"must be <= {Sim.MAX_STEPS:.0e} plant steps")
+    if round(sc.sim.duration * sc.sim.control_rate_hz) < 1:
+        raise ScenarioError(f"sim.duration = {sc.sim.duration!r}: shorter than one control period")
+
+
+def _set_dotted(raw: Dict[str, Any], key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = raw
+    for part in parts[:-1]:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ScenarioError(f"--set {key}: {part!r} is a value, not a table")
+        node = child
+    node[parts[-1]] = value
+
+
+def parse_overrides(items: List[str]) -> Dict[str, Any]:
+    """`KEY=VALUE` strings to a dict; VALUE is read as a TOML value, else as a bare string."""
+    out: Dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ScenarioError(f"--set {item!r}: expected KEY=VALUE, for example ftsmc.k_1y=3")
+        text = text.strip()
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            if text.lower() in ("nan", "+nan", "-nan", "inf", "+inf", "-inf"):
+                value = float(text)
+            else:
+                value = text
+        out[key] = value
+    return out
+
+
+def load_scenario(name_or_path: "str | Scenario" = "paper",
+                  overrides: Optional[Mapping[str, Any]] = None) -> Scenario:
+    """A preset name or a TOML path, with optional dotted-key overrides, validated."""
+    if isinstance(name_or_path, Scenario):
+        raw = scenario_to_dict(name_or_path)
+    else:
+        raw = _expand_inherit(_read_toml(name_or_path))
+        raw.setdefault("name", os.path.splitext(os.path.basename(name_or_path))[0])
+    for key, value in (overrides or {}).items():
+        _set_dotted(raw, key, value)
+    scenario = _build(Scenario, raw, "")
+    _check_cross_fields(scenario)
+    return scenario
+
+
+def scenario_to_dict(sc: Any) -> Dict[str, Any]:
+    """The resolved scenario as nested plain dicts (TOML order: scalars first)."""
+    scalars, tables = {}, {}
+    for f in dataclasses.fields(sc):
+        value = getattr(sc, f.name)
+        if dataclasses.is_dataclass(value):
+            tables[f.name] = scenario_to_dict(value)
+        else:
+            scalars[f.name] = value
+    return {**scalars, **tables}
+
+
+def scenario_to_toml(sc: Scenario) -> str:
+    """The resolved scenario as TOML that load_scenario reads back to an equal Scenario."""
+    return tomli_w.dumps(scenario_to_dict(sc))
