@@ -143,7 +143,20 @@ def _check_cross_fields(sc: Scenario) -> None:
         raise ScenarioError(f"sim.duration = {sc.sim.duration!r}: shorter than one control period")
 
 
+def _table_class(parts: List[str]) -> Optional[type]:
+    """The dataclass of the table at a dotted path, or None if there is no such table."""
+    cls: Optional[type] = Scenario
+    for part in parts:
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        if part not in fields or "table" not in fields[part].metadata:
+            return None
+        cls = fields[part].metadata["table"]
+    return cls
+
+
 def _set_dotted(raw: Dict[str, Any], key: str, value: Any) -> None:
+    """One override. `TABLE.variant = NAME` writes that variant's keys over the table, so it
+    replaces the readings of the scenario it is applied to."""
     parts = key.split(".")
     node = raw
     for part in parts[:-1]:
@@ -151,7 +164,12 @@ def _set_dotted(raw: Dict[str, Any], key: str, value: Any) -> None:
         if not isinstance(child, dict):
             raise ScenarioError(f"--set {key}: {part!r} is a value, not a table")
         node = child
-    node[parts[-1]] = value
+    variants = getattr(_table_class(parts[:-1]), "VARIANTS", None)
+    if parts[-1] == "variant" and variants and value in variants:
+        node.pop("variant", None)
+        node.update(variants[value])
+    else:
+        node[parts[-1]] = value
 
 
 def parse_overrides(items: List[str]) -> Dict[str, Any]:

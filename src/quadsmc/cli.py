@@ -1,0 +1,113 @@
+"""The `quadsmc` command line.
+
+Exit status: 0 success; 2 bad input (one line naming the key, the value and why); 3 the run left
+the model's domain (one line with the cause, the time and the state; the partial timeseries.csv
+is still written).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import List, Optional
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DOMAIN = 0, 2, 3
+
+
+class BadInput(Exception):
+    """A user error reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, no usage block
+        raise BadInput(f"{self.prog}: {message}")
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario, preset_names
+    for name in preset_names():
+        print(f"{name:18s} {load_scenario(name).description}")
+    return EXIT_OK
+
+
+def _load(args: argparse.Namespace):
+    from .scenario import load_scenario, parse_overrides
+    return load_scenario(args.scenario, parse_overrides(getattr(args, "set", None) or []))
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from .scenario import scenario_to_toml
+    sys.stdout.write(scenario_to_toml(_load(args)))
+    return EXIT_OK
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .output import write_json, write_timeseries
+    from .simulate import simulate
+    scenario = _load(args)
+    result = simulate(scenario, args.controller)
+    os.makedirs(args.out, exist_ok=True)
+    write_timeseries(os.path.join(args.out, "timeseries.csv"), result)
+    write_json(os.path.join(args.out, "metrics.json"), result.metrics)
+    if result.failure is not None:
+        print(f"quadsmc run: {args.controller} on {scenario.name}: {result.failure.message()}",
+              file=sys.stderr)
+        return EXIT_DOMAIN
+    print(f"wrote {args.out}/timeseries.csv and {args.out}/metrics.json")
+    return EXIT_OK
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+    failures = reproduce(args.out, log=print)
+    for message in failures:
+        print(f"quadsmc reproduce: {message}", file=sys.stderr)
+    return EXIT_DOMAIN if failures else EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="quadsmc", description="Robust sliding-mode flight control of "
+                     "quadrotors: reproduce Olguin-Roque et al. (2023) and go beyond.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("reproduce", help="FTSMC and NTSMC on the paper scenario: CSV, metrics, "
+                       "Figures 2-5 and report.md")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("run", help="one run: DIR/timeseries.csv and DIR/metrics.json")
+    p.add_argument("scenario", help="preset name or TOML path")
+    p.add_argument("--controller", required=True, choices=("ftsmc", "ntsmc"))
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a dotted scenario key, e.g. --set ftsmc.k_1y=3 (repeatable)")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("scenarios", help="list the presets")
+    p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("show", help="print the resolved scenario as TOML")
+    p.add_argument("scenario")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.set_defaults(func=_cmd_show)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    from .schema import ScenarioError
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except (BadInput, ScenarioError) as exc:
+        print(f"quadsmc: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"quadsmc: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("quadsmc: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
