@@ -20,6 +20,7 @@
 
 #include <stddef.h>
 #include "quadsmc_config.h"
+#include "quadsmc_wind.h"
 
 
 #ifdef __cplusplus
@@ -284,6 +285,10 @@ qs_real qs_yaw_torque(const qs_yaw_params *y, qs_real psi_d, qs_real psi, qs_rea
 qs_real qs_ftsmc_reaching_law(const qs_ftsmc_channel *c, qs_real s, qs_real k4_argument);
 qs_real qs_ntsmc_virtual_input(const qs_ntsmc_loop *loop, qs_real e, qs_real e_dot,
                                qs_real l_g, qs_real boundary_layer, qs_real *surface);
+
+void qs_ftsmc_error_derivatives(const qs_controller_params *params, qs_real t,
+                                const qs_real measurement[12], qs_real torque, int axis,
+                                qs_real out[3]);
 
 /* --- the controller interface: update(params, memory, t, measurement) -> input --- */
 void qs_controller_reset(qs_controller_memory *memory);

@@ -86,16 +86,14 @@ static qs_real ntsmc_channel(const qs_controller_params *p, qs_controller_memory
     return torque;
 }
 
-/* One FTSMC horizontal channel, y/roll (axis QS_Y) or x/pitch (axis QS_X). */
-static qs_real ftsmc_channel(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                             const qs_real r[3], int axis, qs_real diag[12])
+/* The inputs of one FTSMC channel, y/roll (axis QS_Y) or x/pitch (axis QS_X), at one tick. */
+static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real meas[12],
+                         const qs_real r[3], int axis, qs_ftsmc_inputs *in)
 {
     const int is_y = axis == QS_Y;
     const qs_ftsmc_params *f = &p->ftsmc;
     const int angle_index = is_y ? QS_PHI : QS_THETA;
     qs_real gamma[3][6];
-    qs_ftsmc_inputs in;
-    qs_ftsmc_outputs out;
     int order;
 
     for (order = 0; order < 3; ++order) {
@@ -104,25 +102,57 @@ static qs_real ftsmc_channel(const qs_controller_params *p, qs_real t, const qs_
         else
             qs_sinusoids_eval(&p->disturbance, t, order, gamma[order]);
     }
-    in.position = meas[axis];
-    in.velocity = meas[axis + 6];
-    in.angle = meas[angle_index];
-    in.angle_rate = meas[angle_index + 6];
-    in.reference = is_y ? p->reference.y_d : p->reference.x_d;
-    in.sign = (is_y || f->x_sign_printed) ? 1 : -1;
-    in.g_plus_r = p->plant.g + r[0];
-    in.r_dot = r[1];
-    in.r_ddot = r[2];
+    in->position = meas[axis];
+    in->velocity = meas[axis + 6];
+    in->angle = meas[angle_index];
+    in->angle_rate = meas[angle_index + 6];
+    in->reference = is_y ? p->reference.y_d : p->reference.x_d;
+    in->sign = (is_y || f->x_sign_printed) ? 1 : -1;
+    in->g_plus_r = p->plant.g + r[0];
+    in->r_dot = r[1];
+    in->r_ddot = r[2];
     for (order = 0; order < 3; ++order)
-        in.gamma[order] = gamma[order][axis];
-    in.gamma_angle = gamma[0][angle_index];
-    in.other_angle = meas[QS_PHI];
-    qs_ftsmc_channel_update(is_y ? &f->y : &f->x, f, !is_y && f->pitch_printed_form, &in, &out);
+        in->gamma[order] = gamma[order][axis];
+    in->gamma_angle = gamma[0][angle_index];
+    in->other_angle = meas[QS_PHI];
+}
 
+static void ftsmc_evaluate(const qs_controller_params *p, qs_real t, const qs_real meas[12],
+                           const qs_real r[3], int axis, qs_ftsmc_outputs *out)
+{
+    const int is_y = axis == QS_Y;
+    qs_ftsmc_inputs in;
+    ftsmc_inputs(p, t, meas, r, axis, &in);
+    qs_ftsmc_channel_update(is_y ? &p->ftsmc.y : &p->ftsmc.x, &p->ftsmc,
+                            !is_y && p->ftsmc.pitch_printed_form, &in, out);
+}
+
+static qs_real ftsmc_channel(const qs_controller_params *p, qs_real t, const qs_real meas[12],
+                             const qs_real r[3], int axis, qs_real diag[12])
+{
+    const int is_y = axis == QS_Y;
+    qs_ftsmc_outputs out;
+    ftsmc_evaluate(p, t, meas, r, axis, &out);
     diag[is_y ? QS_DIAG_S_Y : QS_DIAG_S_X] = out.surface;
     diag[is_y ? QS_DIAG_E_Y : QS_DIAG_E_X] = out.error;
     diag[is_y ? QS_DIAG_PHI_D : QS_DIAG_THETA_D] = out.angle_d;
     return out.torque;
+}
+
+/* e, e_dot and e_ddot of the FTSMC channel `axis` (QS_X or QS_Y) at a measurement, with
+ * `torque` the applied tau_theta or tau_phi: eqs. (17)-(19) / (35)-(37) as the controller
+ * computes them, so that tests can check them against finite differences. */
+void qs_ftsmc_error_derivatives(const qs_controller_params *p, qs_real t,
+                                const qs_real meas[12], qs_real torque, int axis,
+                                qs_real out[3])
+{
+    qs_real r[3];
+    qs_ftsmc_outputs o;
+    qs_altitude_law(&p->altitude, p->reference.z_d, meas[QS_Z], meas[QS_Z_DOT], r);
+    ftsmc_evaluate(p, t, meas, r, axis, &o);
+    out[0] = o.error;
+    out[1] = o.error_dot;
+    out[2] = o.torque_gain * torque + o.error_ddot_free;
 }
 
 /* update(params, memory, t, measurement) -> input. Returns QS_OK, or QS_DOMAIN_THRUST when

@@ -65,5 +65,8 @@ void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *f
     out->torque = (reaching - beta_damping * e_dot - e_ddot_free) / b;
     out->surface = s;
     out->error = e;
+    out->error_dot = e_dot;
+    out->error_ddot_free = e_ddot_free;
+    out->torque_gain = b;
     out->angle_d = QS_ATAN((-nu - k * in->velocity) / (in->sign * gr)); /* eq. (16) */
 }

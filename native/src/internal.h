@@ -40,6 +40,9 @@ typedef struct {
     qs_real torque;
     qs_real surface;      /* s_e */
     qs_real error;        /* e */
+    qs_real error_dot;    /* e_dot */
+    qs_real error_ddot_free;  /* e_ddot less its torque term: e_ddot = b tau + this */
+    qs_real torque_gain;  /* b */
     qs_real angle_d;      /* desired angle of eq. (16) */
 } qs_ftsmc_outputs;
 
