@@ -1,0 +1,333 @@
+"""Scenarios through the API: presets, Table 1, variants, validation, TOML round trips."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+
+import pytest
+
+import quadsmc
+from quadsmc import Scenario, ScenarioError, load_scenario, preset_names
+from quadsmc.params import Disturbances, Ntsmc
+from quadsmc.scenario import parse_overrides, scenario_to_toml
+
+from conftest import write_toml
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+LOOPS = ("y", "x", "phi", "theta")
+CHANNEL_OMEGAS = {"x": 40.0, "y": 45.0, "z": 30.0, "theta": 30.0, "phi": 35.0, "psi": 45.0}
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("paper")
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    return load_scenario("paper-nominal")
+
+
+# --------------------------------------------------------------------------- presets
+
+def test_preset_names():
+    assert preset_names() == ["paper", "paper-nominal"]
+
+
+@pytest.mark.parametrize("name", ["paper", "paper-nominal"])
+def test_load_each_preset(name):
+    sc = load_scenario(name)
+    assert isinstance(sc, Scenario)
+    assert sc.name == name
+    assert sc.description
+
+
+def test_paper_is_table_1(paper):
+    # altitude and yaw, eqs. (3)-(4)
+    assert (paper.altitude.k_z1, paper.altitude.k_z2) == (1.0, 1.0)
+    assert paper.yaw.k_psi == 1.0
+    # FTSMC gains
+    f = paper.ftsmc
+    assert (f.k_y, f.k_x) == (1.0, 1.0)
+    assert (f.k_1x, f.k_1y) == (2.5, 2.5)
+    for axis in ("x", "y"):
+        for i in (2, 3, 4):
+            assert getattr(f, f"k_{i}{axis}") == 1.0, (i, axis)
+        assert getattr(f, f"alpha_{axis}") == 1.5
+        assert getattr(f, f"gamma_{axis}") == 0.5
+    assert f.beta_y == 0.35
+    assert f.beta_x == 0.5
+    # NTSMC: eta = 1 on every loop
+    for loop in LOOPS:
+        assert getattr(paper.ntsmc, f"eta_{loop}") == 1.0, loop
+    # initial conditions
+    i = paper.initial
+    assert (i.x, i.y, i.z) == (1.0, 1.0, 0.1)
+    assert (i.theta, i.phi, i.psi) == (0.1, 0.1, 0.1)
+    assert (i.x_dot, i.y_dot, i.z_dot) == (0.1, 0.1, 0.1)
+    assert (i.theta_dot, i.phi_dot, i.psi_dot) == (0.0, 0.0, 0.0)
+    assert i.vector() == [1.0, 1.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0]
+    # set-points
+    r = paper.reference
+    assert (r.x_d, r.y_d, r.z_d, r.psi_d) == (6.0, 6.0, 4.0, 0.0)
+    # disturbances Gamma = sin(omega t)
+    for channel, omega in CHANNEL_OMEGAS.items():
+        s = getattr(paper.disturbance, channel)
+        assert (s.amplitude, s.omega, s.phase) == (1.0, omega, 0.0), channel
+    assert set(CHANNEL_OMEGAS) == set(Disturbances.CHANNELS)
+
+
+def test_paper_choices_where_table_1_is_silent(paper):
+    """The documented defaults: corrected readings, p/q = 5/3, l_g a bound of 1."""
+    assert (paper.plant.m, paper.plant.g) == (1.0, 9.81)
+    assert paper.ftsmc.reaching_linear_term == "s"
+    assert paper.ftsmc.disturbance == "unknown"
+    assert paper.ftsmc.pitch_law == "corrected"
+    assert paper.ftsmc.x_sign == "model"
+    assert paper.yaw.law == "corrected"
+    for loop in LOOPS:
+        assert getattr(paper.ntsmc, f"p_{loop}") == 5.0
+        assert getattr(paper.ntsmc, f"q_{loop}") == 3.0
+        assert getattr(paper.ntsmc, f"l_g{loop}") == 1.0
+    assert paper.ntsmc.l_g_mode == "bound"
+    assert (paper.sim.duration, paper.sim.control_rate_hz, paper.sim.substeps) == (30.0, 1000.0, 1)
+    assert isinstance(paper.sim.substeps, int)
+
+
+def test_paper_equals_the_dataclass_defaults(paper):
+    assert paper == Scenario(name="paper", description=paper.description)
+
+
+def test_paper_nominal(paper, nominal):
+    for channel in Disturbances.CHANNELS:
+        s = getattr(nominal.disturbance, channel)
+        assert s.amplitude == 0.0, channel
+        assert s.omega == CHANNEL_OMEGAS[channel]
+    assert nominal.replace(name=paper.name, description=paper.description,
+                           disturbance=paper.disturbance) == paper
+    assert nominal != paper.replace(name=nominal.name, description=nominal.description)
+
+
+# --------------------------------------------------------------------------- variants
+
+LITERAL_FTSMC = {"reaching_linear_term": "position", "disturbance": "printed",
+                 "pitch_law": "printed", "x_sign": "printed"}
+
+
+def test_ftsmc_literal_variant(paper):
+    sc = load_scenario("paper", {"ftsmc.variant": "literal"})
+    for key, value in LITERAL_FTSMC.items():
+        assert getattr(sc.ftsmc, key) == value, key
+    # gains and everything else untouched
+    assert dataclasses.replace(sc.ftsmc, **{k: getattr(paper.ftsmc, k) for k in LITERAL_FTSMC}) \
+        == paper.ftsmc
+    assert sc.replace(ftsmc=paper.ftsmc) == paper
+
+
+def test_ntsmc_literal_variant(paper):
+    sc = load_scenario("paper", {"ntsmc.variant": "literal"})
+    for loop in LOOPS:
+        assert getattr(sc.ntsmc, f"p_{loop}") == 2.0, loop
+        assert getattr(sc.ntsmc, f"q_{loop}") == 1.0, loop
+        assert getattr(sc.ntsmc, f"eta_{loop}") == 1.0, loop
+        assert getattr(sc.ntsmc, f"beta_{loop}") == getattr(paper.ntsmc, f"beta_{loop}")
+    assert sc.ntsmc.l_g_mode == "disturbance"
+    assert sc.replace(ntsmc=paper.ntsmc) == paper
+
+
+def test_variant_then_explicit_key_wins():
+    sc = load_scenario("paper", {"ftsmc.variant": "literal", "ftsmc.x_sign": "model"})
+    assert sc.ftsmc.x_sign == "model"
+    assert sc.ftsmc.pitch_law == "printed"
+
+
+def test_variant_over_scenario_object(paper):
+    """Overrides on a Scenario object (as reproduce.py does) apply the variant too."""
+    literal = load_scenario(paper, {"ftsmc.variant": "literal", "ntsmc.variant": "literal"})
+    assert literal.ftsmc.x_sign == "printed"
+    assert literal.ntsmc.p_x == 2.0
+    back = load_scenario(literal, {"ftsmc.variant": "corrected", "ntsmc.variant": "corrected"})
+    assert back == paper
+
+
+def test_variant_in_toml_file(tmp_path, paper):
+    path = write_toml(tmp_path / "lit.toml", 'base = "paper"\n[ftsmc]\nvariant = "literal"\n'
+                      '[ntsmc]\nvariant = "literal"\n')
+    sc = load_scenario(str(path))
+    for key, value in LITERAL_FTSMC.items():
+        assert getattr(sc.ftsmc, key) == value
+    assert (sc.ntsmc.p_phi, sc.ntsmc.q_phi, sc.ntsmc.l_g_mode) == (2.0, 1.0, "disturbance")
+
+
+# --------------------------------------------------------------------------- frozen
+
+def test_dataclasses_are_frozen(paper):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper.name = "other"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper.plant.m = 2.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper.ftsmc.k_1y = 3.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        paper.disturbance.x.amplitude = 0.0
+    assert load_scenario("paper").plant.m == 1.0
+
+
+def test_overrides_do_not_mutate_the_preset(paper):
+    changed = load_scenario("paper", {"ftsmc.k_1y": 3, "plant.m": 2})
+    assert changed.ftsmc.k_1y == 3.0 and changed.plant.m == 2.0
+    assert isinstance(changed.ftsmc.k_1y, float)
+    assert load_scenario("paper") == paper
+
+
+# --------------------------------------------------------------------------- validation
+
+INVALID = [
+    # (overrides, text the message must contain)
+    ({"ftsmc.k_9y": 1}, ["k_9y", "unknown"]),
+    ({"plantx.m": 1}, ["plantx", "unknown"]),
+    ({"plant.m": "heavy"}, ["plant.m", "'heavy'"]),
+    ({"plant.m": True}, ["plant.m", "True"]),
+    ({"ftsmc.pitch_law": 3}, ["ftsmc.pitch_law", "3"]),
+    ({"plant.m": math.nan}, ["plant.m", "nan"]),
+    ({"plant.m": math.inf}, ["plant.m", "inf"]),
+    ({"plant.m": -1.0}, ["plant.m", "-1.0", "> 0"]),
+    ({"plant.m": 0}, ["plant.m", "> 0"]),
+    ({"ftsmc.alpha_y": 0.5}, ["ftsmc.alpha_y", "0.5", "> 1"]),
+    ({"ftsmc.gamma_y": 1.0}, ["ftsmc.gamma_y", "1.0", "< 1"]),
+    ({"initial.theta": 2.0}, ["initial.theta", "2.0"]),
+    ({"initial.phi": math.pi / 2}, ["initial.phi"]),
+    ({"sim.substeps": 0}, ["sim.substeps", "0", ">= 1"]),
+    ({"sim.substeps": 2.5}, ["sim.substeps", "2.5", "integer"]),
+    ({"sim.duration": 0.0}, ["sim.duration"]),
+    ({"sim.duration": 1e-5}, ["sim.duration", "control period"]),
+    ({"ntsmc.p_y": 1.0}, ["ntsmc.p_y", "1.0", "p/q"]),
+    ({"ntsmc.p_x": 3.0, "ntsmc.q_x": 3.0}, ["ntsmc.p_x", "3.0"]),
+    ({"ntsmc.p_phi": 7.0}, ["ntsmc.p_phi", "7.0"]),
+    ({"ntsmc.q_theta": 1.0, "ntsmc.p_theta": 2.5}, ["ntsmc.p_theta", "2.5"]),
+    ({"ftsmc.pitch_law": "bogus"}, ["ftsmc.pitch_law", "'bogus'", "'corrected'"]),
+    ({"ftsmc.variant": "bogus"}, ["ftsmc.variant", "'bogus'", "'literal'"]),
+    ({"disturbance.z.omega": -1.0}, ["disturbance.z.omega", "-1.0"]),
+    ({"plant.m.x": 1}, ["plant.m"]),
+    ({"name": 3}, ["name", "3", "string"]),
+]
+
+
+@pytest.mark.parametrize("overrides,words", INVALID, ids=[repr(c[0]) for c in INVALID])
+def test_invalid_values_raise_naming_the_key(overrides, words):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("paper", overrides)
+    message = str(info.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, (word, message)
+
+
+def test_scenario_error_is_a_value_error():
+    assert issubclass(ScenarioError, ValueError)
+    assert quadsmc.ScenarioError is ScenarioError
+
+
+def test_ntsmc_pq_boundaries_accepted():
+    sc = load_scenario("paper", {"ntsmc.p_y": 2.0, "ntsmc.q_y": 1.0})  # p/q = 2 is allowed
+    assert sc.ntsmc.p_y / sc.ntsmc.q_y == 2.0
+    sc = load_scenario("paper", {"ntsmc.p_y": 1.01, "ntsmc.q_y": 1.0})
+    assert sc.ntsmc.p_y == 1.01
+
+
+@pytest.mark.parametrize("text,expected", [
+    ('[plant]\nm = "heavy"\n', "plant.m"),
+    ('base = "paper"\n[ftsmc]\nk_9y = 1\n', "k_9y"),
+    ('[initial]\ntheta = 1.6\n', "initial.theta"),
+    ('[sim]\nsubsteps = 0\n', "sim.substeps"),
+    ('plant = 3\n', "plant"),
+    ('base = 7\n', "base"),
+    ('[plant\n', "line 1"),
+])
+def test_invalid_toml_files(tmp_path, text, expected):
+    path = write_toml(tmp_path / "bad.toml", text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(str(path))
+    assert expected in str(info.value)
+
+
+def test_circular_base(tmp_path):
+    a = tmp_path / "a.toml"
+    b = tmp_path / "b.toml"
+    write_toml(a, f'base = "{b}"\n')
+    write_toml(b, f'base = "{a}"\n')
+    with pytest.raises(ScenarioError, match="circular"):
+        load_scenario(str(a))
+
+
+def test_missing_file_and_unknown_preset(tmp_path):
+    with pytest.raises(ScenarioError, match="does not exist"):
+        load_scenario(str(tmp_path / "missing.toml"))
+    with pytest.raises(ScenarioError, match="preset"):
+        load_scenario("no-such-preset")
+
+
+def test_parse_overrides():
+    got = parse_overrides(["ftsmc.k_1y=3", "plant.m = 1.5", "ftsmc.pitch_law=printed",
+                           'name="x y"', "plant.m=nan", "sim.substeps=2"])
+    assert got["ftsmc.k_1y"] == 3 and got["sim.substeps"] == 2
+    assert got["ftsmc.pitch_law"] == "printed"
+    assert got["name"] == "x y"
+    assert math.isnan(got["plant.m"])
+    with pytest.raises(ScenarioError, match="KEY=VALUE"):
+        parse_overrides(["ftsmc.k_1y"])
+
+
+# --------------------------------------------------------------------------- TOML
+
+@pytest.mark.parametrize("overrides", [
+    {},
+    {"ftsmc.variant": "literal", "ntsmc.variant": "literal"},
+    {"ftsmc.k_1y": 0.1 + 0.2, "initial.theta": -1.2345678901234567, "sim.substeps": 3,
+     "disturbance.phi.phase": 1e-300, "description": 'quote " and \\ backslash'},
+])
+def test_toml_round_trip(tmp_path, overrides):
+    sc = load_scenario("paper", overrides)
+    text = scenario_to_toml(sc)
+    parsed = tomllib.loads(text)
+    assert parsed["name"] == "paper"
+    assert "variant" not in parsed["ftsmc"]  # the resolved keys, not the shorthand
+    path = write_toml(tmp_path / "rt.toml", text)
+    back = load_scenario(str(path))
+    assert back == sc
+    assert scenario_to_toml(back) == text
+
+
+def test_base_inherits_the_rest(tmp_path, paper):
+    path = write_toml(tmp_path / "mine.toml", 'base = "paper"\n[ftsmc]\nk_1y = 3.0\n')
+    sc = load_scenario(str(path))
+    assert sc.ftsmc.k_1y == 3.0
+    assert sc.replace(name=paper.name, description=paper.description,
+                      ftsmc=paper.ftsmc) == paper
+    assert dataclasses.replace(sc.ftsmc, k_1y=2.5) == paper.ftsmc
+
+
+def test_base_chain_and_override_order(tmp_path, paper):
+    first = write_toml(tmp_path / "first.toml", 'base = "paper-nominal"\n[plant]\nm = 2.0\n')
+    second = write_toml(tmp_path / "second.toml",
+                        f'base = "{first}"\n[plant]\ng = 9.0\n[disturbance.x]\namplitude = 0.5\n')
+    sc = load_scenario(str(second), {"plant.g": 9.5})
+    assert (sc.plant.m, sc.plant.g) == (2.0, 9.5)
+    assert sc.disturbance.x.amplitude == 0.5
+    assert sc.disturbance.y.amplitude == 0.0  # from paper-nominal
+    assert sc.disturbance.x.omega == 40.0     # from paper
+    assert sc.ftsmc == paper.ftsmc
+
+
+def test_file_without_base_uses_defaults_and_file_name(tmp_path, paper):
+    path = write_toml(tmp_path / "lean.toml", '[plant]\nm = 1.5\n')
+    sc = load_scenario(str(path))
+    assert sc.name == "lean"
+    assert sc.plant.m == 1.5
+    assert sc.replace(name="paper", description=paper.description,
+                      plant=paper.plant) == paper
