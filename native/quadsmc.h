@@ -34,7 +34,7 @@ enum qs_sizes {
     QS_NINPUT = 4,         /* u, tau_theta, tau_phi, tau_psi */
     QS_NCHANNEL = 6,       /* disturbance channels x, y, z, theta, phi, psi */
     QS_NDIAG = 12,         /* controller diagnostics recorded per step (qs_diag_index) */
-    QS_NRECORD = 29        /* reals per record: t, state, input, diagnostics */
+    QS_NRECORD = 32        /* reals per record: t, state, input, diagnostics, wind */
 };
 
 enum qs_state_index {
@@ -84,10 +84,16 @@ enum qs_status {
     QS_ERROR_CONFIG = 11      /* the simulation configuration is invalid */
 };
 
-/* Plant of eq. (1), in the mass placement of the cited model (Lozano 2010). */
+/* Plant of eq. (1), in the mass placement of the cited model (Lozano 2010), plus the drag through
+ * which wind acts (dryden.md): linear rotor drag -R D R^T v_a, D = diag(d_xy, d_xy, d_z), and
+ * quadratic body drag -1/2 rho C_D A |v_a| v_a, with v_a = v - W the air-relative velocity. */
 typedef struct {
-    qs_real m;   /* mass, kg */
-    qs_real g;   /* gravitational acceleration, m/s^2 */
+    qs_real m;            /* mass, kg */
+    qs_real g;            /* gravitational acceleration, m/s^2 */
+    qs_real d_xy;         /* linear rotor drag across the rotor axis, N s/m (kg/s) */
+    qs_real d_z;          /* linear rotor drag along the rotor axis, N s/m */
+    qs_real cd_area;      /* quadratic body drag C_D A, m^2 */
+    qs_real air_density;  /* rho, kg/m^3 */
 } qs_plant_params;
 
 /* Gamma_i(t) = amplitude_i sin(omega_i t + phase_i), channels x, y, z (m/s^2) and theta, phi, psi
@@ -189,9 +195,32 @@ typedef struct {
     int substeps;              /* RK4 plant steps per control period, >= 1 */
 } qs_sim_config;
 
+/* Wind in the world frame: a constant mean wind, Dryden turbulence stepped with the plant and a
+ * 1-cosine discrete gust. The turbulence components u, v, w lie along the mean wind heading,
+ * across it (horizontal, to the left) and up. */
+typedef struct {
+    qs_real mean_speed;        /* m/s */
+    qs_real mean_heading;      /* rad, direction the air moves toward, from +x toward +y */
+    int turbulence;            /* 1: Dryden turbulence on */
+    qs_dryden_params dryden;
+    int airspeed_fixed;        /* 1: the frozen-field airspeed is `airspeed`; 0: max(|v - W_mean|, v_min) */
+    qs_real airspeed;          /* m/s, when fixed */
+    qs_real airspeed_tolerance;/* relative change of V that triggers new filter coefficients */
+    qs_gust gust;
+} qs_wind_config;
+
+/* What the controller measures: truth + bias + N(0, std^2), per state component (state order). */
+typedef struct {
+    qs_real std[12];
+    qs_real bias[12];
+} qs_noise_params;
+
 typedef struct {
     qs_plant_params plant;          /* the true plant */
     qs_sinusoids disturbance;       /* the true disturbances */
+    qs_wind_config wind;
+    qs_noise_params noise;
+    uint64_t seed;                  /* the run's seed: turbulence and noise streams derive from it */
     qs_controller_params controller;
     qs_sim_config sim;
 } qs_scenario;
@@ -251,12 +280,13 @@ typedef struct {
     qs_control_result u, tau_theta, tau_phi, tau_psi;
 } qs_run_metrics_result;
 
-/* One recorded sample: t, state, input, diagnostics (QS_NRECORD reals). */
+/* One recorded sample: t, state, input, diagnostics, wind (QS_NRECORD reals). */
 typedef struct {
     qs_real t;
     qs_real state[12];
     qs_real input[4];
     qs_real diag[12];
+    qs_real wind[3];    /* world wind velocity W = mean + turbulence + gust at t, m/s */
 } qs_record;
 
 typedef struct {
@@ -271,7 +301,9 @@ typedef struct {
 /* --- plant, eq. (1) --- */
 void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
                          const qs_real input[4], const qs_real accel_disturbance[6],
-                         qs_real state_dot[12]);
+                         const qs_real wind[3], qs_real state_dot[12]);
+void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real wind[3],
+                   qs_real accel[3]);
 void qs_sinusoids_eval(const qs_sinusoids *d, qs_real t, int derivative, qs_real out[6]);
 
 /* --- altitude and yaw, eqs. (2)-(4), (20) --- */
@@ -303,6 +335,12 @@ void qs_axis_metrics_finish(const qs_axis_metrics *m, qs_axis_result *out);
 void qs_control_metrics_init(qs_control_metrics *m, qs_real offset);
 void qs_control_metrics_update(qs_control_metrics *m, qs_real t, qs_real value);
 void qs_control_metrics_finish(const qs_control_metrics *m, qs_control_result *out);
+
+/* --- wind and measurement noise --- */
+enum qs_noise_stream { QS_STREAM_NOISE = 16 };   /* streams 16..27: one per state component */
+void qs_wind_heading_to_world(qs_real heading, const qs_real turbulence_uvw[3], qs_real world[3]);
+void qs_dryden_generate(qs_dryden_state *st, const qs_dryden_params *p, qs_real airspeed,
+                        qs_real dt, size_t n, qs_real *out);
 
 /* --- the sampled-data loop --- */
 size_t qs_record_count(const qs_sim_config *sim, size_t record_every);

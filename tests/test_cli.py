@@ -180,8 +180,6 @@ def test_run_from_toml_path(tmp_path):
     assert data.shape[0] == 1001
 
 
-@pytest.mark.xfail(strict=True, reason="output.atomic_path renames a tempfile.mkstemp file into "
-                   "place, so every output file keeps mode 0600 instead of 0666 & ~umask")
 def test_run_output_files_respect_umask(paper_run):
     _, out = paper_run
     umask = os.umask(0)
@@ -302,16 +300,12 @@ def test_bad_set_value_on_show():
     assert proc.stdout == ""
 
 
-@pytest.mark.xfail(strict=True, reason="scenario._build prints an unknown key as "
-                   "ftsmc.'k_9y' (the dotted key never appears as typed) and omits the value")
 def test_unknown_key_set(tmp_path):
     proc = run_cli("run", "paper", "--controller", "ftsmc", "--set", "ftsmc.k_9y=7.25",
                    "--out", tmp_path)
     check_bad_input(proc, "ftsmc.k_9y", "7.25")
 
 
-@pytest.mark.xfail(strict=True, reason="scenario._build prints an unknown key as "
-                   "ftsmc.'k_9y' (the dotted key never appears as typed) and omits the value")
 def test_unknown_key_toml(tmp_path):
     path = write_toml(tmp_path / "unknown.toml", 'base = "paper"\n[ftsmc]\nk_9y = 7.25\n')
     proc = run_cli("run", path, "--controller", "ftsmc", "--out", tmp_path / "out")
@@ -455,3 +449,13 @@ def test_domain_exit_thrust_at_start(tmp_path):
     assert t_fail == 0.0
     assert data.shape[0] == 1
     np.testing.assert_array_equal(data[0, 1:13], TABLE1_INITIAL)
+
+
+def test_domain_exit_nonfinite(tmp_path):
+    """A yaw gain of 1e308 overflows psi_dot to infinity in the first step."""
+    proc = run_cli("run", "paper", "--controller", "ftsmc", "--set", "yaw.k_psi=1e308",
+                   "--out", tmp_path)
+    _, t_fail, header, data = check_domain_exit(proc, tmp_path, ["not finite"])
+    assert 0.0 < t_fail < 0.01
+    assert not np.all(np.isfinite(data[-1, 1:13]))
+    assert np.all(np.isfinite(data[:-1, 1:13]))

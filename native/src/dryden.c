@@ -14,14 +14,17 @@
 
 #include "quadsmc_wind.h"
 
+/* Series lengths: with ||A h|| <= 1/2 the k-th Van Loan term is at most 4h/(k+1)! of the leading
+ * one (up to 4 orders later for the smallest entry), hence 4 + 20 terms for double, 4 + 12 for float. */
 #ifdef QS_USE_FLOAT
 #define DR_THETA_MAX 80.0f   /* exp(-2 theta) is 0 in float beyond this */
 #define DR_EPS 6e-8f
+#define DR_TAYLOR_TERMS 16
 #else
 #define DR_THETA_MAX 700.0   /* exp(-2 theta) is 0 in double beyond this */
 #define DR_EPS 1e-17
+#define DR_TAYLOR_TERMS 24
 #endif
-#define DR_TAYLOR_TERMS 24   /* ||A h|| <= 1/2: truncation below 1/25! of the leading term */
 
 static const qs_real C1 = QS_R(0.5);                                  /* output weight of z1 */
 static const qs_real C2 = QS_R(0.86602540378443864676372317075294);   /* sqrt(3)/2, weight of z2 */

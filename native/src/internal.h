@@ -49,4 +49,18 @@ typedef struct {
 void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *flags,
                              int printed_pitch, const qs_ftsmc_inputs *in, qs_ftsmc_outputs *out);
 
+/* The wind of one run (wind.c). */
+typedef struct {
+    qs_dryden_state dryden;
+    qs_real mean[3];         /* world-frame mean wind, m/s */
+    qs_real turbulence[3];   /* world-frame turbulence over the current plant step, m/s */
+    qs_real airspeed_used;   /* m/s, airspeed of the current filter coefficients */
+} qs_wind_state;
+
+void qs_wind_mean(const qs_wind_config *w, qs_real mean[3]);
+qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real state[12]);
+void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12]);
+void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt);
+void qs_wind_eval(const qs_wind_state *ws, const qs_wind_config *w, qs_real t, qs_real wind[3]);
+
 #endif /* QUADSMC_INTERNAL_H */

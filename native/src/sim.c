@@ -28,22 +28,27 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
     return steps / record_every + 1;
 }
 
-/* Classical fourth-order Runge-Kutta over [t, t + h], input held, disturbances at t, t + h/2, t + h. */
-static void rk4_step(const qs_scenario *sc, qs_real t, qs_real h, qs_real x[12],
-                     const qs_real input[4])
+/* Classical fourth-order Runge-Kutta over [t, t + h], input and turbulence held, disturbances
+ * and gust at t, t + h/2, t + h. */
+static void rk4_step(const qs_scenario *sc, const qs_wind_state *ws, qs_real t, qs_real h,
+                     qs_real x[12], const qs_real input[4])
 {
     qs_real k1[12], k2[12], k3[12], k4[12], tmp[12], gamma_0[6], gamma_half[6], gamma_1[6];
+    qs_real wind_0[3], wind_half[3], wind_1[3];
     int i;
     qs_sinusoids_eval(&sc->disturbance, t, 0, gamma_0);
     qs_sinusoids_eval(&sc->disturbance, t + QS_R(0.5) * h, 0, gamma_half);
     qs_sinusoids_eval(&sc->disturbance, t + h, 0, gamma_1);
-    qs_plant_derivative(&sc->plant, x, input, gamma_0, k1);
+    qs_wind_eval(ws, &sc->wind, t, wind_0);
+    qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
+    qs_wind_eval(ws, &sc->wind, t + h, wind_1);
+    qs_plant_derivative(&sc->plant, x, input, gamma_0, wind_0, k1);
     for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, k2);
+    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, wind_half, k2);
     for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, k3);
+    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, wind_half, k3);
     for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_1, k4);
+    qs_plant_derivative(&sc->plant, tmp, input, gamma_1, wind_1, k4);
     for (i = 0; i < 12; ++i)
         x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
@@ -108,13 +113,42 @@ static void metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
 }
 
 static void write_record(qs_record *rec, qs_real t, const qs_real x[12], const qs_real in[4],
-                         const qs_real diag[12])
+                         const qs_real diag[12], const qs_real wind[3])
 {
     int i;
     rec->t = t;
     for (i = 0; i < 12; ++i) rec->state[i] = x[i];
     for (i = 0; i < 4; ++i) rec->input[i] = in[i];
     for (i = 0; i < 12; ++i) rec->diag[i] = diag[i];
+    for (i = 0; i < 3; ++i) rec->wind[i] = wind[i];
+}
+
+/* Measurement noise: one stream per state component, from the run's seed. */
+typedef struct {
+    qs_rng rng[12];
+    int any;
+} noise_state;
+
+static void noise_init(noise_state *ns, const qs_noise_params *p, uint64_t seed)
+{
+    int i;
+    ns->any = 0;
+    for (i = 0; i < 12; ++i) {
+        qs_rng_init(&ns->rng[i], seed, (uint32_t)(QS_STREAM_NOISE + i));
+        ns->any |= p->std[i] != 0 || p->bias[i] != 0;
+    }
+}
+
+/* What the controller sees: truth + bias + N(0, std^2); the truth is what is recorded. */
+static void measure(noise_state *ns, const qs_noise_params *p, const qs_real x[12],
+                    qs_real meas[12])
+{
+    int i;
+    for (i = 0; i < 12; ++i) {
+        meas[i] = x[i] + p->bias[i];
+        if (p->std[i] != 0)
+            meas[i] += p->std[i] * (qs_real)qs_rng_normal(&ns->rng[i]);
+    }
 }
 
 /* Runs one scenario. records may be NULL (metrics only); otherwise it must hold
@@ -125,7 +159,9 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     const qs_sim_config *sim = &sc->sim;
     qs_controller_memory memory;
     qs_run_metrics metrics;
-    qs_real x[12], input[4] = {0, 0, 0, 0}, diag[12] = {0};
+    qs_wind_state wind;
+    noise_state noise;
+    qs_real x[12], meas[12], input[4] = {0, 0, 0, 0}, diag[12] = {0}, w_now[3];
     qs_real h, control_dt;
     size_t steps, i, n_records = 0;
     int status = QS_OK, j;
@@ -147,17 +183,27 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     for (j = 0; j < 12; ++j) x[j] = sim->state0[j];
     qs_controller_reset(&memory);
     metrics_init(&metrics, sc);
+    qs_wind_init(&wind, &sc->wind, sc->seed, x);
+    noise_init(&noise, &sc->noise, sc->seed);
 
     for (i = 0; i <= steps; ++i) {
         const qs_real t = (qs_real)i * h;
         status = state_status(x);
         if (status == QS_OK && i % (size_t)sim->substeps == 0) {
-            status = qs_controller_update(&sc->controller, &memory, t, control_dt, x, input, diag);
+            const qs_real *seen = x;
+            if (noise.any) {
+                measure(&noise, &sc->noise, x, meas);
+                seen = meas;
+            }
+            status = qs_controller_update(&sc->controller, &memory, t, control_dt, seen, input,
+                                          diag);
             if (status == QS_OK)
                 status = input_status(input);
         }
-        if (records && n_records < capacity && (i % record_every == 0 || status != QS_OK))
-            write_record(&records[n_records++], t, x, input, diag);
+        if (records && n_records < capacity && (i % record_every == 0 || status != QS_OK)) {
+            qs_wind_eval(&wind, &sc->wind, t, w_now);
+            write_record(&records[n_records++], t, x, input, diag, w_now);
+        }
         if (status != QS_OK) {
             summary->fail_time = t;
             for (j = 0; j < 12; ++j) summary->fail_state[j] = x[j];
@@ -166,7 +212,8 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
         metrics_update(&metrics, t, x, input);
         if (i == steps)
             break;
-        rk4_step(sc, t, h, x, input);
+        rk4_step(sc, &wind, t, h, x, input);
+        qs_wind_step(&wind, &sc->wind, x, h);
         summary->n_steps += 1;
     }
     metrics_finish(&metrics, &summary->metrics);

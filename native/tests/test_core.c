@@ -55,10 +55,10 @@ static qs_scenario paper(int kind)
 
 static void test_plant(void)
 {
-    const qs_plant_params plant = {2, QS_R(9.81)};
-    qs_real x[12] = {0}, u[4] = {0}, d[6] = {0}, dx[12];
+    const qs_plant_params plant = {2, QS_R(9.81), 0, 0, 0, 0};
+    qs_real x[12] = {0}, u[4] = {0}, d[6] = {0}, w[3] = {0}, dx[12];
     u[QS_U] = plant.m * plant.g;
-    qs_plant_derivative(&plant, x, u, d, dx);
+    qs_plant_derivative(&plant, x, u, d, w, dx);
     CHECK_CLOSE(dx[QS_Z_DOT], 0, TOL, "hover thrust m g balances gravity");
     /* with u of eq. (2): z_ddot = r, y_ddot = (g + r) tan(phi), x_ddot = -(g+r) tan(theta)/cos(phi) */
     x[QS_THETA] = QS_R(0.2);
@@ -66,7 +66,7 @@ static void test_plant(void)
     u[QS_U] = qs_thrust(&plant, QS_R(0.7), x[QS_THETA], x[QS_PHI]);
     u[QS_TAU_THETA] = QS_R(0.4);
     d[4] = QS_R(0.25);
-    qs_plant_derivative(&plant, x, u, d, dx);
+    qs_plant_derivative(&plant, x, u, d, w, dx);
     CHECK_CLOSE(dx[QS_Z_DOT], 0.7, 10 * TOL, "z_ddot = r under eq. (2)");
     CHECK_CLOSE(dx[QS_Y_DOT], (9.81 + 0.7) * tan(-0.3), 10 * TOL, "y_ddot = (g + r) tan(phi)");
     CHECK_CLOSE(dx[QS_X_DOT], -(9.81 + 0.7) * tan(0.2) / cos(-0.3), 10 * TOL,

@@ -7,8 +7,10 @@ from typing import Tuple
 import numpy as np
 
 from ._core import ffi, lib
-from .params import Disturbances, Ntsmc
-from .scenario import Scenario
+from .params import Disturbances, Ntsmc, Turbulence, Wind
+from .scenario import Scenario, ScenarioError
+
+STANDARDS = {"mil-f-8785c": lib.QS_MIL_F_8785C, "mil-hdbk-1797": lib.QS_MIL_HDBK_1797}
 
 CONTROLLERS = {"ftsmc": lib.QS_CONTROLLER_FTSMC, "ntsmc": lib.QS_CONTROLLER_NTSMC}
 
@@ -17,7 +19,8 @@ STATE_NAMES = ("x", "y", "z", "theta", "phi", "psi",
 INPUT_NAMES = ("u", "tau_theta", "tau_phi", "tau_psi")
 DIAG_NAMES = ("s_x", "s_y", "s_psi", "s_theta", "s_phi", "e_x", "e_y", "theta_d", "phi_d",
               "r", "r_dot", "r_ddot")
-RECORD_COLUMNS = ("t",) + STATE_NAMES + INPUT_NAMES + DIAG_NAMES
+WIND_NAMES = ("wind_x", "wind_y", "wind_z")
+RECORD_COLUMNS = ("t",) + STATE_NAMES + INPUT_NAMES + DIAG_NAMES + WIND_NAMES
 assert len(RECORD_COLUMNS) == lib.QS_NRECORD
 
 STATUS_CAUSES = {
@@ -66,16 +69,57 @@ def _fill_ftsmc(c, f) -> None:
     c.x_sign_printed = int(f.x_sign == "printed")
 
 
+def dryden_params(turbulence: Turbulence):
+    """The qs_dryden_params of a [wind.turbulence] table: from the low-altitude model of the
+    core (qs_dryden_params_low_altitude) or as given."""
+    p = ffi.new("qs_dryden_params *")
+    lib.qs_dryden_params_default(p)
+    p.standard = STANDARDS[turbulence.standard]
+    if turbulence.parameters == "altitude":
+        status = lib.qs_dryden_params_low_altitude(p.standard, turbulence.altitude,
+                                                   turbulence.w20, p)
+        if status != lib.QS_DRYDEN_OK:
+            raise ScenarioError(f"wind.turbulence.altitude = {turbulence.altitude!r}: outside "
+                                "the Dryden intensity model (0 to 24384 m)")
+    else:
+        p.sigma_u, p.sigma_v, p.sigma_w = turbulence.sigma_u, turbulence.sigma_v, turbulence.sigma_w
+        p.L_u, p.L_v, p.L_w = turbulence.L_u, turbulence.L_v, turbulence.L_w
+    p.span_b = turbulence.span
+    p.enable_rates = int(turbulence.rates)
+    p.v_min = turbulence.v_min
+    return p
+
+
+def _fill_wind(c, w: Wind) -> None:
+    c.mean_speed, c.mean_heading = w.mean_speed, w.mean_heading
+    t = w.turbulence
+    c.turbulence = int(t.enabled)
+    c.dryden = dryden_params(t)[0]
+    c.airspeed_fixed = int(t.airspeed_rule == "fixed")
+    c.airspeed = t.airspeed
+    c.airspeed_tolerance = t.airspeed_tolerance
+    g = w.gust
+    c.gust.t_start, c.gust.duration = g.t_start, g.duration
+    c.gust.amplitude = [g.amplitude_x, g.amplitude_y, g.amplitude_z]
+
+
 def to_c(scenario: Scenario, controller: str):
     """A freshly allocated qs_scenario* for one controller."""
     if controller not in CONTROLLERS:
         raise ValueError(f"controller {controller!r}: must be one of " + ", ".join(CONTROLLERS))
     c = ffi.new("qs_scenario *")
-    c.plant.m, c.plant.g = scenario.plant.m, scenario.plant.g
+    plant = scenario.plant
+    c.plant.m, c.plant.g = plant.m, plant.g
+    c.plant.d_xy, c.plant.d_z, c.plant.cd_area = plant.d_xy, plant.d_z, plant.cd_area
+    c.plant.air_density = plant.air_density
     _fill_sinusoids(c.disturbance, scenario.disturbance)
+    _fill_wind(c.wind, scenario.wind)
+    c.noise.std = scenario.noise.std_vector()
+    c.noise.bias = scenario.noise.bias_vector()
+    c.seed = scenario.sim.seed
     ctl = c.controller
     ctl.kind = CONTROLLERS[controller]
-    ctl.plant.m, ctl.plant.g = scenario.plant.m, scenario.plant.g
+    ctl.plant = c.plant
     ctl.altitude.k_z1, ctl.altitude.k_z2 = scenario.altitude.k_z1, scenario.altitude.k_z2
     ctl.yaw.k_psi, ctl.yaw.beta_psi = scenario.yaw.k_psi, scenario.yaw.beta_psi
     ctl.yaw.literal = int(scenario.yaw.law == "literal")

@@ -19,6 +19,9 @@ def atomic_path(path: str) -> Iterator[str]:
     os.makedirs(directory, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".")
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are for other tools too
     try:
         yield tmp
         os.replace(tmp, path)
@@ -41,7 +44,7 @@ def write_json(path: str, data: Any) -> None:
 def timeseries_columns(result: Result) -> Sequence[str]:
     """The contract columns t, states, inputs, then references and the controller's sliding
     variables and commands."""
-    extra = list(result.sliding) + ["e_x", "e_y", "theta_d", "phi_d", "r"]
+    extra = list(result.sliding) + ["e_x", "e_y", "theta_d", "phi_d", "r", "wind_x", "wind_y", "wind_z"]
     return list(result.columns[:17]) + ["x_d", "y_d", "z_d", "psi_d"] + extra
 
 

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Dict
 
-from .schema import choice, finite, nonnegative, param, positive
+from .schema import choice, finite, flag, nonnegative, param, positive, vector
 
 
 def table(cls: type) -> Any:
@@ -21,9 +21,15 @@ def table(cls: type) -> Any:
 
 @dataclass(frozen=True)
 class Plant:
-    """Eq. (1), mass placed as in Lozano (2010). Table 1 gives neither m nor g."""
+    """Eq. (1), mass placed as in Lozano (2010). Table 1 gives neither m nor g. The drag terms,
+    through which wind acts (dryden.md), are not in the paper's model and default to zero."""
     m: float = positive(1.0, "kg", "vehicle mass")
     g: float = positive(9.81, "m/s^2", "gravitational acceleration")
+    d_xy: float = nonnegative(0.0, "N s/m", "linear rotor drag across the rotor axis "
+                              "(typical d_xy/m: 0.15-0.45 1/s)")
+    d_z: float = nonnegative(0.0, "N s/m", "linear rotor drag along the rotor axis")
+    cd_area: float = nonnegative(0.0, "m^2", "quadratic body drag C_D A (typical 0.01-0.03)")
+    air_density: float = positive(1.225, "kg/m^3", "air density rho")
 
 
 @dataclass(frozen=True)
@@ -99,8 +105,8 @@ class Yaw:
     law: str = choice("corrected", ("corrected", "literal"),
                       "corrected: -beta psi_dot - k sgn s; literal: psi_dot - k sgn s (printed)")
 
-    VARIANTS: ClassVar[Dict[str, Dict[str, Any]]] = {
-        "corrected": {"law": "corrected"}, "literal": {"law": "literal"}}
+    SHORTHANDS: ClassVar[Dict[str, Dict[str, Dict[str, Any]]]] = {"variant": {
+        "corrected": {"law": "corrected"}, "literal": {"law": "literal"}}}
 
 
 @dataclass(frozen=True)
@@ -134,12 +140,12 @@ class Ftsmc:
     x_sign: str = choice("model", ("model", "printed"),
                          "design on x_ddot = -(g+r) tan(theta) of eq. (1), or + of eq. (5a)")
 
-    VARIANTS: ClassVar[Dict[str, Dict[str, Any]]] = {
+    SHORTHANDS: ClassVar[Dict[str, Dict[str, Dict[str, Any]]]] = {"variant": {
         "corrected": {"reaching_linear_term": "s", "disturbance": "unknown",
                       "pitch_law": "corrected", "x_sign": "model"},
         "literal": {"reaching_linear_term": "position", "disturbance": "printed",
                     "pitch_law": "printed", "x_sign": "printed"},
-    }
+    }}
 
 
 @dataclass(frozen=True)
@@ -178,12 +184,87 @@ class Ntsmc:
     boundary_layer: float = nonnegative(0.0, "", "outer switching sat(s/layer); 0 = sgn(s)")
 
     LOOPS: ClassVar = ("y", "x", "phi", "theta")
-    VARIANTS: ClassVar[Dict[str, Dict[str, Any]]] = {
+    SHORTHANDS: ClassVar[Dict[str, Dict[str, Dict[str, Any]]]] = {"variant": {
         "corrected": {"l_g_mode": "bound", **{f"{k}_{l}": v for l in ("y", "x", "phi", "theta")
                                               for k, v in (("p", 5.0), ("q", 3.0))}},
         "literal": {"l_g_mode": "disturbance", **{f"{k}_{l}": v for l in ("y", "x", "phi", "theta")
                                                   for k, v in (("p", 2.0), ("q", 1.0))}},
-    }
+    }}
+
+
+W20_BY_INTENSITY = {"light": 7.717, "moderate": 15.433, "severe": 23.150}  # m/s: 15, 30, 45 kt
+
+
+@dataclass(frozen=True)
+class Turbulence:
+    """Dryden turbulence (dryden.md), stepped with the plant. Sigmas and lengths come from the
+    low-altitude model at `altitude` for the wind `w20` at 20 ft (`parameters = "altitude"`), or
+    are given (`"explicit"`). `intensity` is shorthand for w20 (light 15 kt, moderate 30 kt,
+    severe 45 kt)."""
+    enabled: bool = flag(False, "Dryden turbulence on")
+    standard: str = choice("mil-f-8785c", ("mil-f-8785c", "mil-hdbk-1797"))
+    parameters: str = choice("altitude", ("altitude", "explicit"),
+                             "altitude: sigma and L from altitude and w20; explicit: as given")
+    altitude: float = param(4.0, "m", "height above ground of the low-altitude model "
+                            "(clamped to >= 10 ft inside the model)", low=0.0, high=24384.0)
+    w20: float = param(7.717, "m/s", "mean wind at 20 ft (light 7.717, moderate 15.433, "
+                       "severe 23.150)", low=0.0, high=100.0)
+    sigma_u: float = nonnegative(1.0, "m/s", "explicit rms of u")
+    sigma_v: float = nonnegative(1.0, "m/s", "explicit rms of v")
+    sigma_w: float = nonnegative(1.0, "m/s", "explicit rms of w")
+    L_u: float = positive(10.0, "m", "explicit scale length of u")
+    L_v: float = positive(10.0, "m", "explicit scale length of v, in the standard's convention")
+    L_w: float = positive(2.0, "m", "explicit scale length of w, in the standard's convention")
+    airspeed_rule: str = choice("relative", ("relative", "fixed"),
+                                "relative: V = max(|v - W_mean|, v_min); fixed: V = airspeed")
+    airspeed: float = positive(5.0, "m/s", "frozen-field airspeed when airspeed_rule = fixed")
+    v_min: float = positive(1.0, "m/s", "airspeed floor of the relative rule")
+    airspeed_tolerance: float = param(0.01, "", "relative airspeed change that refreshes the "
+                                      "filter coefficients", low=0.0, high=0.5)
+    rates: bool = flag(False, "also generate the gust rates p, q, r (recorded, not applied)")
+    span: float = positive(0.5, "m", "rotor tip-to-tip span b of the gust-rate filters")
+
+    SHORTHANDS: ClassVar[Dict[str, Dict[str, Dict[str, Any]]]] = {
+        "intensity": {k: {"w20": v} for k, v in W20_BY_INTENSITY.items()}}
+
+
+@dataclass(frozen=True)
+class Gust:
+    """1-cosine discrete gust, world axes: A/2 (1 - cos(2 pi (t - t0)/T)) on [t0, t0 + T]."""
+    t_start: float = nonnegative(0.0, "s", "start time t0")
+    duration: float = nonnegative(0.0, "s", "length T; 0 = no gust")
+    amplitude_x: float = finite(0.0, "m/s")
+    amplitude_y: float = finite(0.0, "m/s")
+    amplitude_z: float = finite(0.0, "m/s")
+
+
+@dataclass(frozen=True)
+class Wind:
+    """World-frame wind W = mean + turbulence + gust; it acts through the drag of [plant]."""
+    mean_speed: float = param(0.0, "m/s", "mean wind speed", low=0.0, high=100.0)
+    mean_heading: float = finite(0.0, "rad", "direction the air moves toward, from +x toward +y")
+    turbulence: Turbulence = table(Turbulence)
+    gust: Gust = table(Gust)
+
+
+@dataclass(frozen=True)
+class Noise:
+    """What the controllers see: truth + bias + N(0, std^2) per component; the truth is what
+    is recorded. Vectors are (x, y, z) or (theta, phi, psi)."""
+    position_std: tuple = vector((0.0, 0.0, 0.0), "m", low=0.0)
+    velocity_std: tuple = vector((0.0, 0.0, 0.0), "m/s", low=0.0)
+    attitude_std: tuple = vector((0.0, 0.0, 0.0), "rad", low=0.0)
+    rate_std: tuple = vector((0.0, 0.0, 0.0), "rad/s", low=0.0)
+    position_bias: tuple = vector((0.0, 0.0, 0.0), "m")
+    velocity_bias: tuple = vector((0.0, 0.0, 0.0), "m/s")
+    attitude_bias: tuple = vector((0.0, 0.0, 0.0), "rad")
+    rate_bias: tuple = vector((0.0, 0.0, 0.0), "rad/s")
+
+    def std_vector(self) -> list:
+        return [*self.position_std, *self.attitude_std, *self.velocity_std, *self.rate_std]
+
+    def bias_vector(self) -> list:
+        return [*self.position_bias, *self.attitude_bias, *self.velocity_bias, *self.rate_bias]
 
 
 @dataclass(frozen=True)
@@ -195,5 +276,7 @@ class Sim:
                                    high=1e6)
     substeps: int = param(1, "", "RK4 plant steps per control period", kind="int", low=1,
                           high=1000)
+    seed: int = param(0, "", "the run's seed: turbulence and noise streams derive from it",
+                      kind="int", low=0, high=2 ** 64 - 1)
 
     MAX_STEPS: ClassVar[int] = 100_000_000

@@ -17,8 +17,8 @@ from typing import Any, Dict, List, Mapping, Optional
 
 import tomli_w
 
-from .params import (Altitude, Disturbances, Ftsmc, Initial, Ntsmc, Plant, Reference, Sim,
-                     Yaw, table)
+from .params import (Altitude, Disturbances, Ftsmc, Initial, Noise, Ntsmc, Plant, Reference,
+                     Sim, Wind, Yaw, table)
 from .schema import ScenarioError, rule_of
 
 if sys.version_info >= (3, 11):
@@ -39,6 +39,8 @@ class Scenario:
     initial: Initial = table(Initial)
     reference: Reference = table(Reference)
     disturbance: Disturbances = table(Disturbances)
+    wind: Wind = table(Wind)
+    noise: Noise = table(Noise)
     altitude: Altitude = table(Altitude)
     yaw: Yaw = table(Yaw)
     ftsmc: Ftsmc = table(Ftsmc)
@@ -103,17 +105,18 @@ def _build(cls: type, raw: Any, prefix: str) -> Any:
     raw = dict(raw)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     values: Dict[str, Any] = {}
-    variants = getattr(cls, "VARIANTS", None)
-    if variants and "variant" in raw:
-        variant = raw.pop("variant")
-        if variant not in variants:
-            raise ScenarioError(f"{prefix}variant = {variant!r}: must be one of "
-                                + ", ".join(repr(v) for v in variants))
-        values.update(variants[variant])
+    shorthands = getattr(cls, "SHORTHANDS", {})
+    for short, options in shorthands.items():
+        if short in raw:
+            chosen = raw.pop(short)
+            if chosen not in options:
+                raise ScenarioError(f"{prefix}{short} = {chosen!r}: must be one of "
+                                    + ", ".join(repr(v) for v in options))
+            values.update(options[chosen])
     for key, value in raw.items():
         if key not in fields:
-            allowed = list(fields) + (["variant"] if variants else [])
-            raise ScenarioError(f"unknown key {prefix}{key!r}; allowed keys in "
+            allowed = list(fields) + list(shorthands)
+            raise ScenarioError(f"{prefix}{key} = {value!r}: unknown key; allowed keys in "
                                 f"[{prefix.rstrip('.') or 'top level'}]: " + ", ".join(allowed))
         field = fields[key]
         if "table" in field.metadata:
@@ -139,6 +142,11 @@ def _check_cross_fields(sc: Scenario) -> None:
     if steps > Sim.MAX_STEPS:
         raise ScenarioError(f"sim.duration * sim.control_rate_hz * sim.substeps = {steps:.3g}: "
                             f"must be <= {Sim.MAX_STEPS:.0e} plant steps")
+    gust = sc.wind.gust
+    if gust.duration > 0 and gust.t_start + gust.duration > sc.sim.duration:
+        raise ScenarioError(f"wind.gust.duration = {gust.duration!r}: the gust (from t_start = "
+                            f"{gust.t_start!r} s) must end within sim.duration = "
+                            f"{sc.sim.duration!r} s")
     if round(sc.sim.duration * sc.sim.control_rate_hz) < 1:
         raise ScenarioError(f"sim.duration = {sc.sim.duration!r}: shorter than one control period")
 
@@ -155,8 +163,8 @@ def _table_class(parts: List[str]) -> Optional[type]:
 
 
 def _set_dotted(raw: Dict[str, Any], key: str, value: Any) -> None:
-    """One override. `TABLE.variant = NAME` writes that variant's keys over the table, so it
-    replaces the readings of the scenario it is applied to."""
+    """One override. A shorthand key (`TABLE.variant = NAME`, `...intensity = "light"`) writes
+    the keys it stands for over the table, so it replaces them in the scenario it is applied to."""
     parts = key.split(".")
     node = raw
     for part in parts[:-1]:
@@ -164,10 +172,10 @@ def _set_dotted(raw: Dict[str, Any], key: str, value: Any) -> None:
         if not isinstance(child, dict):
             raise ScenarioError(f"--set {key}: {part!r} is a value, not a table")
         node = child
-    variants = getattr(_table_class(parts[:-1]), "VARIANTS", None)
-    if parts[-1] == "variant" and variants and value in variants:
-        node.pop("variant", None)
-        node.update(variants[value])
+    options = getattr(_table_class(parts[:-1]), "SHORTHANDS", {}).get(parts[-1], {})
+    if isinstance(value, str) and value in options:
+        node.pop(parts[-1], None)
+        node.update(options[value])
     else:
         node[parts[-1]] = value
 
@@ -198,8 +206,11 @@ def load_scenario(name_or_path: "str | Scenario" = "paper",
     if isinstance(name_or_path, Scenario):
         raw = scenario_to_dict(name_or_path)
     else:
-        raw = _expand_inherit(_read_toml(name_or_path))
-        raw.setdefault("name", os.path.splitext(os.path.basename(name_or_path))[0])
+        own = _read_toml(name_or_path)
+        named = "name" in own
+        raw = _expand_inherit(own)
+        if not named:  # a file is named after itself, not after the preset it starts from
+            raw["name"] = os.path.splitext(os.path.basename(name_or_path))[0]
     for key, value in (overrides or {}).items():
         _set_dotted(raw, key, value)
     scenario = _build(Scenario, raw, "")
@@ -215,7 +226,7 @@ def scenario_to_dict(sc: Any) -> Dict[str, Any]:
         if dataclasses.is_dataclass(value):
             tables[f.name] = scenario_to_dict(value)
         else:
-            scalars[f.name] = value
+            scalars[f.name] = list(value) if isinstance(value, tuple) else value
     return {**scalars, **tables}
 
 

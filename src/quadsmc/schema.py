@@ -20,7 +20,7 @@ class ScenarioError(ValueError):
 class Rule:
     unit: str = ""
     doc: str = ""
-    kind: str = "real"             # "real", "int" or "choice"
+    kind: str = "real"             # "real", "int", "bool", "choice" or "vector" (3 reals)
     low: Optional[float] = None
     high: Optional[float] = None
     low_open: bool = False         # low bound excluded
@@ -31,7 +31,10 @@ class Rule:
         """The allowed values, in words, for error messages."""
         if self.kind == "choice":
             return "one of " + ", ".join(repr(c) for c in self.choices)
-        what = "an integer" if self.kind == "int" else "a finite number"
+        if self.kind == "bool":
+            return "true or false"
+        what = {"int": "an integer", "vector": "a list of 3 finite numbers, each"}.get(
+            self.kind, "a finite number")
         parts = []
         if self.low is not None:
             parts.append(("> " if self.low_open else ">= ") + _fmt(self.low))
@@ -45,20 +48,33 @@ class Rule:
             if not isinstance(value, str) or value not in self.choices:
                 raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
             return value
+        if self.kind == "bool":
+            if not isinstance(value, bool):
+                raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+            return value
+        if self.kind == "vector":
+            if not isinstance(value, (list, tuple)) or len(value) != 3:
+                raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+            scalar = dataclasses.replace(self, kind="real")
+            return tuple(scalar.check_scalar(key, v, self) for v in value)
+        return self.check_scalar(key, value, self)
+
+    def check_scalar(self, key: str, value: Any, shown: "Rule") -> Any:
+        """One number against the bounds; `shown` describes the rule in the message."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+            raise ScenarioError(f"{key} = {value!r}: must be {shown.describe()}")
         if self.kind == "int":
             if isinstance(value, float) and not value.is_integer():
-                raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+                raise ScenarioError(f"{key} = {value!r}: must be {shown.describe()}")
             value = int(value)
         else:
             value = float(value)
             if not math.isfinite(value):
-                raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+                raise ScenarioError(f"{key} = {value!r}: must be {shown.describe()}")
         if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
-            raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+            raise ScenarioError(f"{key} = {value!r}: must be {shown.describe()}")
         if self.high is not None and (value > self.high or (self.high_open and value == self.high)):
-            raise ScenarioError(f"{key} = {value!r}: must be {self.describe()}")
+            raise ScenarioError(f"{key} = {value!r}: must be {shown.describe()}")
         return value
 
 
@@ -85,6 +101,14 @@ def finite(default: float, unit: str = "", doc: str = "") -> Any:
 
 def choice(default: str, choices: Sequence[str], doc: str = "") -> Any:
     return param(default, "", doc, kind="choice", choices=tuple(choices))
+
+
+def flag(default: bool, doc: str = "") -> Any:
+    return param(default, "", doc, kind="bool")
+
+
+def vector(default: Sequence[float], unit: str = "", doc: str = "", **bounds: Any) -> Any:
+    return param(tuple(default), unit, doc, kind="vector", **bounds)
 
 
 def rule_of(field: dataclasses.Field) -> Rule:
