@@ -57,6 +57,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_wind(args: argparse.Namespace) -> int:
+    from .wind import generate, turbulence_from_flags, write_outputs
+    turbulence = turbulence_from_flags(args.standard, args.altitude, args.w20, args.intensity,
+                                       args.rates, args.span, args.sigma, args.length, args.v_min)
+    series = generate(turbulence, args.airspeed, args.dt, args.duration, args.seed, args.runs)
+    stats = write_outputs(args.out, series)
+    for name, c in stats["components"].items():
+        print(f"{name}: target sigma {c['target_sigma']:.4g} {c['unit']}, measured "
+              f"{c['measured_sigma']:.4g}, time constant {c['time_constant_s']:.4g} s")
+    print(f"wrote {args.out}/wind.csv, {args.out}/stats.json and {args.out}/psd.png")
+    return EXIT_OK
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
     failures = reproduce(args.out, log=print)
@@ -82,6 +95,34 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a dotted scenario key, e.g. --set ftsmc.k_1y=3 (repeatable)")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("wind", help="Dryden turbulence: DIR/wind.csv, DIR/stats.json, DIR/psd.png")
+    p.add_argument("--standard", default="mil-f-8785c",
+                   help="mil-f-8785c (default) or mil-hdbk-1797")
+    p.add_argument("--altitude", type=float, default=10.0, metavar="M",
+                   help="height above ground, m (default 10)")
+    p.add_argument("--airspeed", type=float, default=5.0, metavar="MPS",
+                   help="frozen-field airspeed, m/s (default 5; floored at --v-min)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--w20", type=float, metavar="MPS", help="mean wind at 20 ft, m/s")
+    group.add_argument("--intensity", help="light (default), moderate or severe")
+    p.add_argument("--sigma", type=float, nargs=3, metavar=("U", "V", "W"),
+                   help="explicit rms of u, v, w, m/s (with --length; replaces altitude/W20)")
+    p.add_argument("--length", type=float, nargs=3, metavar=("U", "V", "W"),
+                   help="explicit scale lengths of u, v, w, m, in the standard's convention")
+    p.add_argument("--rates", action="store_true", help="also generate p, q, r")
+    p.add_argument("--span", type=float, default=0.5, metavar="M",
+                   help="rotor span b for p, q, r, m (default 0.5)")
+    p.add_argument("--v-min", type=float, default=1.0, metavar="MPS",
+                   help="airspeed floor, m/s (default 1)")
+    p.add_argument("--duration", type=float, default=600.0, metavar="S",
+                   help="seconds per run (default 600)")
+    p.add_argument("--dt", type=float, default=0.01, metavar="S", help="step, s (default 0.01)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the first run")
+    p.add_argument("--runs", type=int, default=1, metavar="N",
+                   help="realisations (seeds seed .. seed + N - 1) for the statistics")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_wind)
 
     p = sub.add_parser("scenarios", help="list the presets")
     p.set_defaults(func=_cmd_scenarios)

@@ -44,7 +44,8 @@ def write_json(path: str, data: Any) -> None:
 def timeseries_columns(result: Result) -> Sequence[str]:
     """The contract columns t, states, inputs, then references and the controller's sliding
     variables and commands."""
-    extra = list(result.sliding) + ["e_x", "e_y", "theta_d", "phi_d", "r", "wind_x", "wind_y", "wind_z"]
+    extra = list(result.sliding) + ["e_x", "e_y", "theta_d", "phi_d", "r"]
+    extra += list(result.columns[-3:])  # wind_x, wind_y, wind_z
     return list(result.columns[:17]) + ["x_d", "y_d", "z_d", "psi_d"] + extra
 
 

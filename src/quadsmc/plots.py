@@ -51,6 +51,28 @@ def envelope(t: np.ndarray, y: np.ndarray, buckets: int = 1500) -> Tuple[np.ndar
     return np.concatenate((td, t[m:])), np.concatenate((yd, y[m:]))
 
 
+def _chatter_inset(ax, results: Sequence[Result], column: str) -> bool:
+    """A 20 ms zoom at mid-run when a series switches sign at the control rate, so that its
+    switching shows instead of a filled band. Returns whether it drew one."""
+    for res in results:
+        y = res.column(column) - (res.scenario.plant.m * res.scenario.plant.g if column == "u"
+                                  else 0.0)
+        if np.count_nonzero(np.diff(np.sign(y)) != 0) / max(res.t[-1], 1e-9) > 100:
+            break
+    else:
+        return False
+    t0 = 0.5 * results[0].t[-1]
+    inset = ax.inset_axes([0.62, 0.58, 0.36, 0.38])
+    for res in results:
+        mask = (res.t >= t0) & (res.t <= t0 + 0.02)
+        inset.step(res.t[mask], res.column(column)[mask], where="post",
+                   color=STYLE[res.controller]["color"], lw=0.8)
+    inset.set_title(f"zoom {t0:g}-{t0 + 0.02:g} s", fontsize=7)
+    inset.tick_params(labelsize=6)
+    inset.grid(True, lw=0.3, alpha=0.5)
+    return True
+
+
 def _robust_limits(values: Sequence[np.ndarray]) -> Tuple[float, float]:
     """Axis limits that show the bulk of a chattering signal: the 0.2-99.8 percentile range of
     every series, padded. Spikes beyond are clipped and the panel says so."""
@@ -74,21 +96,32 @@ def figure(number: int, results: Sequence[Result], title_suffix: str = ""):
         if ref is not None:
             value = getattr(results[0].scenario.reference, ref)
             ax.axhline(value, **REFERENCE_STYLE)
-        full = (min(float(s.min()) for s in series), max(float(s.max()) for s in series))
-        lo, hi = _robust_limits(series)
-        if full[0] < lo or full[1] > hi:
-            ax.set_ylim(lo, hi)
-            ax.text(0.99, 0.03, f"clipped; full range [{full[0]:.3g}, {full[1]:.3g}]",
-                    transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.35")
+        scales = [float(np.percentile(np.abs(y), 99.5)) for y in series]
+        if len(series) > 1 and min(scales) > 0 and max(scales) > 20 * min(scales):
+            # series of very different size (a chattering cascade beside a smooth law): symlog
+            # keeps both readable, linear up to the smaller one's scale
+            ax.set_yscale("symlog", linthresh=10.0 ** np.ceil(np.log10(min(scales))))
+            ylabel += " (symlog)"
+        else:
+            full = (min(float(y.min()) for y in series), max(float(y.max()) for y in series))
+            lo, hi = _robust_limits(series)
+            if full[0] < lo or full[1] > hi:
+                ax.set_ylim(lo, hi)
+                ax.text(0.99, 0.03, f"clipped; full range [{full[0]:.3g}, {full[1]:.3g}]",
+                        transform=ax.transAxes, ha="right", va="bottom", fontsize=7,
+                        color="0.35")
+        zoomed = (column.startswith("tau") or column == "u") and _chatter_inset(ax, results, column)
         ax.set_ylabel(ylabel)
         ax.grid(True, lw=0.4, alpha=0.6)
         if len(panels) > 1:
             ax.set_title(f"({'abc'[k]})", loc="left", fontsize=9)
-        ax.legend(loc="best", fontsize=8, framealpha=0.85)
+        ax.legend(loc="lower left" if zoomed else "best", fontsize=8, framealpha=0.85)
     axes[-1, 0].set_xlabel("time [s]")
     axes[-1, 0].set_xlim(results[0].t[0], max(r.t[-1] for r in results))
     fig.suptitle(f"Figure {number}. {caption}{title_suffix}", fontsize=10)
-    fig.tight_layout()
+    # fixed margins in inches (tight_layout costs more than the drawing itself)
+    fig.subplots_adjust(left=0.95 / 7.2, right=1 - 0.15 / 7.2, bottom=0.55 / height,
+                        top=1 - 0.6 / height, hspace=0.3)
     return fig
 
 

@@ -25,23 +25,58 @@ def _s(v: Optional[float]) -> str:
     return "never" if v is None else f"{v:.2f} s"
 
 
-def comparison_table(results: Dict[str, Result]) -> str:
-    names = list(results)
-    lines = ["| axis | metric | " + " | ".join(n.upper() for n in names) + " |",
-             "|---|---|" + "---|" * len(names)]
+def comparison_table(cases: Dict[str, Dict[str, Result]]) -> str:
+    """Every metric, one column per (scenario, controller)."""
+    columns = [(case, c) for case, results in cases.items() for c in results]
+    lines = ["| axis | metric | " + " | ".join(f"{case} {c.upper()}" for case, c in columns)
+             + " |", "|---|---|" + "---|" * len(columns)]
     for axis in ("x", "y", "z", "psi"):
         for key, label in (("settling_time_2pct", "settling 2 % [s]"),
                            ("settling_time_5pct", "settling 5 % [s]"),
                            ("overshoot_pct", "overshoot [%]"), ("iae", "IAE"),
                            ("itae", "ITAE"), ("rmse", "RMSE"),
                            ("final_error", "final error")):
-            row = [_f(results[n].metrics[axis][key]) for n in names]
+            row = [_f(cases[case][c].metrics[axis][key]) for case, c in columns]
             lines.append(f"| {axis} | {label} | " + " | ".join(row) + " |")
     for control in ("u", "tau_theta", "tau_phi", "tau_psi"):
         for key, label in (("effort", "effort"), ("total_variation", "total variation"),
                            ("sign_changes_per_s", "sign changes per s")):
-            row = [_f(results[n].metrics["controls"][control][key]) for n in names]
+            row = [_f(cases[case][c].metrics["controls"][control][key]) for case, c in columns]
             lines.append(f"| {control} | {label} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def _worst_late_error(sc: Scenario, res: Result, t_from: float) -> float:
+    """Largest |error| of x, y, z after t_from, as a fraction of each axis's step."""
+    return max(max_abs_after(res.t, res.column(a), getattr(sc.reference, a + "_d"), t_from)
+               / abs(getattr(sc.reference, a + "_d") - getattr(sc.initial, a))
+               for a in ("x", "y", "z"))
+
+
+def _steady_xy_rms(sc: Scenario, res: Result) -> float:
+    return max(steady_rms(res.t, res.column(a), getattr(sc.reference, a + "_d"), STEADY_FROM)
+               for a in ("x", "y"))
+
+
+def _torque_variation(res: Result) -> float:
+    return sum(res.metrics["controls"][k]["total_variation"] for k in ("tau_theta", "tau_phi"))
+
+
+def robustness_table(cases: Dict[str, Tuple[Scenario, Dict[str, Result]]]) -> str:
+    """The paper's robustness claims under each disturbance case."""
+    lines = ["| scenario | largest x/y RMS error after "
+             f"{STEADY_FROM:.0f} s, FTSMC / NTSMC [m] | FTSMC rejects better? | largest x, y, z "
+             f"error after {HOLD_FROM:.0f} s, FTSMC / NTSMC [% of step] | TV tau_theta + tau_phi,"
+             " FTSMC / NTSMC | FTSMC chatters less? |", "|---|---|---|---|---|---|"]
+    for name, (sc, results) in cases.items():
+        ft, nt = results["ftsmc"], results["ntsmc"]
+        rms = (_steady_xy_rms(sc, ft), _steady_xy_rms(sc, nt))
+        late = (_worst_late_error(sc, ft, HOLD_FROM), _worst_late_error(sc, nt, HOLD_FROM))
+        tv = (_torque_variation(ft), _torque_variation(nt))
+        lines.append(f"| {name} | {rms[0]:.3g} / {rms[1]:.3g} | "
+                     f"{'yes' if rms[0] < rms[1] else 'no'} | {100 * late[0]:.3g} / "
+                     f"{100 * late[1]:.3g} | {tv[0]:.4g} / {tv[1]:.4g} | "
+                     f"{'yes' if tv[0] < tv[1] else 'no'} |")
     return "\n".join(lines)
 
 
@@ -81,21 +116,17 @@ def claims_table(sc: Scenario, results: Dict[str, Result]) -> str:
     rows.append(("NTSMC position lags the FTSMC by a few seconds (Fig. 2)",
                  f"NTSMC minus FTSMC 2 % settling time, {lag_text}",
                  "agrees" if lag_ok else "does not agree (rule: both lags > 0)"))
-    tv = {c: sum(r.metrics["controls"][k]["total_variation"] for k in ("tau_theta", "tau_phi"))
-          for c, r in results.items()}
+    tv = {c: _torque_variation(r) for c, r in results.items()}
     rows.append(("FTSMC chatters less than the NTSMC (Fig. 4)",
                  f"total variation of tau_theta + tau_phi: FTSMC {tv['ftsmc']:.4g}, "
                  f"NTSMC {tv['ntsmc']:.4g} rad/s^2",
                  "agrees" if tv["ftsmc"] < tv["ntsmc"] else "does not agree"))
-    rms = {c: max(steady_rms(r.t, r.column(a), getattr(sc.reference, a + "_d"), STEADY_FROM)
-                  for a in ("x", "y")) for c, r in results.items()}
+    rms = {c: _steady_xy_rms(sc, r) for c, r in results.items()}
     rows.append(("FTSMC rejects the disturbances better than the NTSMC",
                  f"largest x/y RMS error after {STEADY_FROM:.0f} s: FTSMC {rms['ftsmc']:.3g} m, "
                  f"NTSMC {rms['ntsmc']:.3g} m",
                  "agrees" if rms["ftsmc"] < rms["ntsmc"] else "does not agree"))
-    worst = max(max_abs_after(ft.t, ft.column(a), getattr(sc.reference, a + "_d"), HOLD_FROM)
-                / abs(getattr(sc.reference, a + "_d") - getattr(sc.initial, a))
-                for a in ("x", "y", "z"))
+    worst = _worst_late_error(sc, ft, HOLD_FROM)
     rows.append((f"(this project) FTSMC keeps x, y, z within 2 % of their steps from "
                  f"t = {HOLD_FROM:.0f} s", f"largest error after {HOLD_FROM:.0f} s: "
                  f"{100 * worst:.3g} % of the step", "holds" if worst < 0.02 else "fails"))
@@ -120,8 +151,7 @@ def readings_table(sc: Scenario, readings: Sequence[Tuple[object, Result]]) -> s
              "final y error [m] | TV tau_theta + tau_phi |", "|---|---|---|---|---|---|---|---|"]
     for variant, res in readings:
         m = res.metrics
-        tv = m["controls"]["tau_theta"]["total_variation"] + \
-            m["controls"]["tau_phi"]["total_variation"]
+        tv = _torque_variation(res)
         lines.append(f"| {variant.label} | {_outcome(res)} | "
                      f"{_f(m['x']['settling_time_2pct'])} | {_f(m['y']['settling_time_2pct'])} | "
                      f"{_f(m['psi']['settling_time_2pct'])} | {_f(m['x']['final_error'])} | {_f(m['y']['final_error'])} | {_f(tv)} |")
@@ -133,18 +163,44 @@ def sensitivity_table(sensitivity: Sequence[Tuple[float, float, Result]]) -> str
              "IAE x + y | TV tau_theta + tau_phi |", "|---|---|---|---|---|---|---|"]
     for outer, inner, res in sensitivity:
         m = res.metrics
-        tv = m["controls"]["tau_theta"]["total_variation"] + \
-            m["controls"]["tau_phi"]["total_variation"]
+        tv = _torque_variation(res)
         lines.append(f"| {outer:g} | {inner:g} | {_outcome(res)} | "
                      f"{_f(m['x']['settling_time_2pct'])} | {_f(m['y']['settling_time_2pct'])} | "
                      f"{_f(m['x']['iae'] + m['y']['iae'])} | {_f(tv)} |")
     return "\n".join(lines)
 
 
-def render_report(sc: Scenario, results: Dict[str, Result],
-                  readings: Sequence[Tuple[object, Result]],
+def _turbulence_text(sc: Scenario) -> str:
+    t = sc.wind.turbulence
+    if not t.enabled:
+        return "no turbulence"
+    from .core import dryden_params
+    p = dryden_params(t)
+    return (f"{t.standard.upper()} Dryden turbulence at h = {t.altitude:g} m, W20 = {t.w20:g} m/s"
+            f" (sigma_u = sigma_v = {p.sigma_u:.3g}, sigma_w = {p.sigma_w:.3g} m/s, L_u = L_v = "
+            f"{p.L_u:.3g} m, L_w = {p.L_w:.3g} m), mean wind {sc.wind.mean_speed:g} m/s, airspeed "
+            f"{t.airspeed_rule} (v_min {t.v_min:g} m/s), seed {sc.sim.seed}")
+
+
+def _wind_text(sc: Scenario) -> str:
+    g = sc.wind.gust
+    parts = [_turbulence_text(sc)]
+    if g.duration > 0:
+        parts.append(f"1-cosine gust from t = {g.t_start:g} s for {g.duration:g} s, peak "
+                     f"({g.amplitude_x:g}, {g.amplitude_y:g}, {g.amplitude_z:g}) m/s")
+    parts.append(f"rotor drag d_xy = {sc.plant.d_xy:g}, d_z = {sc.plant.d_z:g} N s/m")
+    return "; ".join(parts)
+
+
+def render_report(cases, readings: Sequence[Tuple[object, Result]],
                   sensitivity: Sequence[Tuple[float, float, Result]]) -> str:
+    """cases: preset -> (Case, Scenario, {controller: Result}), the paper case first."""
+    case, sc, results = cases["paper"]
     n = sc.ntsmc
+    by_name = {name: r for name, (_, _, r) in cases.items()}
+    scenarios = {name: (s, r) for name, (_, s, r) in cases.items()}
+    wind_lines = "\n".join(f"- `{name}`: {_wind_text(s)}." for name, (_, s, _) in cases.items()
+                           if name != "paper")
     return f"""# FTSMC against NTSMC on `{sc.name}`
 
 quadsmc {__version__}. Scenario: {sc.description}. {sc.sim.duration:g} s, controller at
@@ -158,9 +214,13 @@ l_g `{n.l_g_mode}` (= {n.l_gy:g}), betas {n.beta_x:g} (outer) and {n.beta_phi:g}
 filter {n.command_filter_omega:g} rad/s, boundary layer {n.boundary_layer:g}. See
 docs/paper-notes.md for why.
 
-Figures: `fig2.png` (x, y, z), `fig3.png` (roll, pitch, yaw), `fig4.png` (torques),
-`fig5.png` (thrust). Time series: `ftsmc/timeseries.csv`, `ntsmc/timeseries.csv`; metrics:
-`metrics.json`.
+The wind cases add to Table 1:
+{wind_lines}
+
+Files: `fig2.png` (x, y, z), `fig3.png` (roll, pitch, yaw), `fig4.png` (torques), `fig5.png`
+(thrust) for `paper`, and `fig2-dryden.png` ... `fig5-dryden.png` for `paper-dryden`; time series
+`ftsmc/timeseries.csv`, `ntsmc/timeseries.csv` (and under `paper-dryden/`, `paper-gust/`);
+metrics `metrics.json` (and under the case folders).
 
 ## Comparison
 
@@ -168,16 +228,29 @@ Errors are value minus reference; settling times are the first time after which 
 below 2 % (5 %) of the step; effort is the integral of the input squared (thrust: of u - m g);
 total variation is the sum of |input changes| over the run.
 
-{comparison_table(results)}
+{comparison_table(by_name)}
 
-## The paper's claims beside the measured values
+## The paper's claims beside the measured values (`paper`)
 
 Attitude convergence: the angle stays within {ATTITUDE_TOLERANCE} rad from then on. "About T s"
 agrees when the measured time is within 25 % of T.
 
 {claims_table(sc, results)}
 
-## What the printed readings do
+## Robustness under each disturbance case
+
+{robustness_table(scenarios)}
+
+The FTSMC slides on the nonlinear error e, built from the *nominal* acceleration (eq. 17). A
+translational disturbance d that varies slowly (drag from the low-frequency part of the
+turbulence, a gust, a mean wind) is not in e, and it is not matched by the torque: with d
+constant, the equilibrium on the surface has `a = -d`, `e_dot = -(1 + k) d`, so `e = (1 + k) d /
+beta` and the position settles at `(d / k) (1 + (1 + k) / beta)` from the set-point: 5 d for x and
+6.7 d for y with the Table 1 gains. The sinusoids of Table 1 (30-45 rad/s) are filtered by that
+loop and barely show; turbulence and gusts are not. The NTSMC's outer loop slides on the position
+error itself and rejects any d below l_g + eta.
+
+## What the printed readings do (`paper`)
 
 Each row changes one reading (or all of them, the `literal` rows) of the default scenario.
 
@@ -187,7 +260,7 @@ Each row changes one reading (or all of them, the `literal` rows) of the default
 
 Table 1 gives no NTSMC beta. The defaults are beta = {n.beta_x:g} for the position loops and
 {n.beta_phi:g} for the attitude loops (ten times faster, for time-scale separation of the
-cascade). The grid below shows how the comparison depends on that choice.
+cascade). The grid below shows how the comparison depends on that choice (`paper`).
 
 {sensitivity_table(sensitivity)}
 """

@@ -3,7 +3,9 @@ Figures 2-5, and the studies of the printed readings and of the NTSMC gains that
 discusses."""
 from __future__ import annotations
 
+import multiprocessing
 import os
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -72,29 +74,77 @@ def ntsmc_sensitivity(scenario: Scenario) -> List[Tuple[float, float, Result]]:
     return out
 
 
-def write_run(out_dir: str, result: Result) -> None:
-    directory = os.path.join(out_dir, result.controller)
-    write_timeseries(os.path.join(directory, "timeseries.csv"), result)
+@dataclass(frozen=True)
+class Case:
+    """One scenario of the study: where its files go and whether it gets Figures 2-5."""
+    preset: str
+    label: str
+    directory: str      # "" for the paper case, whose files are at the top (the contract)
+    figures: bool
 
 
-def reproduce(out_dir: str, scenario: "str | Scenario" = "paper",
-              log: Optional[Callable[[str], None]] = None) -> List[str]:
-    """Writes the study into out_dir; returns one message per main run that left the domain."""
-    log = log or (lambda message: None)
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    os.makedirs(out_dir, exist_ok=True)
-    results = {c: simulate(sc, c) for c in CONTROLLERS}
-    for res in results.values():
-        write_run(out_dir, res)
-    write_json(os.path.join(out_dir, "metrics.json"),
+CASES: Sequence[Case] = (
+    Case("paper", "sinusoidal disturbances of Table 1", "", True),
+    Case("paper-dryden", "Table 1 plus light Dryden turbulence", "paper-dryden", True),
+    Case("paper-gust", "Table 1 plus a 1-cosine gust", "paper-gust", False),
+)
+
+
+def run_case(out_dir: str, case: Case, scenario: Scenario) -> Dict[str, Result]:
+    """Both controllers on one scenario; their time series, metrics and figures."""
+    directory = os.path.join(out_dir, case.directory)
+    results = {c: simulate(scenario, c) for c in CONTROLLERS}
+    for controller, res in results.items():
+        write_timeseries(os.path.join(directory, controller, "timeseries.csv"), res)
+    write_json(os.path.join(directory, "metrics.json"),
                {c: r.metrics for c, r in results.items()})
-    save_figures(list(results.values()), out_dir)
-    log(f"wrote {out_dir}/ftsmc/timeseries.csv, {out_dir}/ntsmc/timeseries.csv, "
-        f"{out_dir}/metrics.json and {out_dir}/fig2.png ... fig5.png")
-    readings = run_readings(sc)
-    sensitivity = ntsmc_sensitivity(sc)
-    write_text(os.path.join(out_dir, "report.md"), render_report(sc, results, readings,
-                                                                 sensitivity))
+    if case.figures:
+        suffix = "" if not case.directory else "-" + case.directory.replace("paper-", "")
+        save_figures(list(results.values()), out_dir, suffix=suffix,
+                     title_suffix="" if not case.directory else f" ({case.preset})")
+    return results
+
+
+def _case_task(out_dir: str, case: Case) -> Tuple[Case, Scenario, Dict[str, Result]]:
+    sc = load_scenario(case.preset)
+    return case, sc, run_case(out_dir, case, sc)
+
+
+def _study_task() -> Tuple[list, list]:
+    paper = load_scenario("paper")
+    return run_readings(paper), ntsmc_sensitivity(paper)
+
+
+def _pool(workers: int):
+    """Worker processes (forked where the platform can, so nothing is imported twice)."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    return ProcessPoolExecutor(max_workers=workers, mp_context=context)
+
+
+def reproduce(out_dir: str, log: Optional[Callable[[str], None]] = None,
+              workers: Optional[int] = None) -> List[str]:
+    """Writes the study into out_dir; returns one message per main run that left the domain.
+    The cases and the reading studies are independent and run on `workers` processes (default:
+    the cores, at most 4); the files are the same for any number."""
+    log = log or (lambda message: None)
+    workers = workers or min(4, os.cpu_count() or 1)
+    os.makedirs(out_dir, exist_ok=True)
+    if workers > 1:
+        with _pool(workers) as pool:
+            study = pool.submit(_study_task)
+            futures = [pool.submit(_case_task, out_dir, case) for case in CASES]
+            done = [f.result() for f in futures]
+            readings, sensitivity = study.result()
+    else:
+        done = [_case_task(out_dir, case) for case in CASES]
+        readings, sensitivity = _study_task()
+    cases = {case.preset: (case, sc, results) for case, sc, results in done}
+    for case, _, _ in done:
+        where = os.path.join(out_dir, case.directory) if case.directory else out_dir
+        log(f"{case.preset}: wrote {where}/ftsmc/timeseries.csv, {where}/ntsmc/timeseries.csv, "
+            f"{where}/metrics.json" + (", figures" if case.figures else ""))
+    write_text(os.path.join(out_dir, "report.md"), render_report(cases, readings, sensitivity))
     log(f"wrote {out_dir}/report.md")
-    return [f"{c} on {sc.name}: {r.failure.message()}" for c, r in results.items()
-            if r.failure is not None]
+    return [f"{c} on {sc.name}: {r.failure.message()}" for _, sc, results in cases.values()
+            for c, r in results.items() if r.failure is not None]
