@@ -236,7 +236,9 @@ def test_reproduce_report(reproduced):
     _, out = reproduced
     report = (out / "report.md").read_text(encoding="utf-8")
     assert "## Comparison" in report
-    assert "| axis | metric | FTSMC | NTSMC |" in report
+    assert ("| axis | metric | paper FTSMC | paper NTSMC | paper-dryden FTSMC | "
+            "paper-dryden NTSMC | paper-gust FTSMC | paper-gust NTSMC |") in report
+    assert "## Robustness under each disturbance case" in report
     for axis in ("x", "y", "z", "psi"):
         assert f"| {axis} | settling 2 % [s] |" in report
     assert "literal" in report

@@ -36,10 +36,10 @@ def nominal():
 # --------------------------------------------------------------------------- presets
 
 def test_preset_names():
-    assert preset_names() == ["paper", "paper-nominal"]
+    assert preset_names() == ["paper", "paper-dryden", "paper-gust", "paper-nominal"]
 
 
-@pytest.mark.parametrize("name", ["paper", "paper-nominal"])
+@pytest.mark.parametrize("name", ["paper", "paper-dryden", "paper-gust", "paper-nominal"])
 def test_load_each_preset(name):
     sc = load_scenario(name)
     assert isinstance(sc, Scenario)
