@@ -100,7 +100,17 @@ def test_paper_choices_where_table_1_is_silent(paper):
 
 
 def test_paper_equals_the_dataclass_defaults(paper):
-    assert paper == Scenario(name="paper", description=paper.description)
+    """The defaults are the paper; the controller's model resolves to the plant's m and g."""
+    from quadsmc.params import Model
+    assert paper == Scenario(name="paper", description=paper.description,
+                             model=Model(m=paper.plant.m, g=paper.plant.g))
+
+
+def test_model_follows_the_plant_at_load_and_stays_nominal_after():
+    heavy = load_scenario("paper", {"plant.m": 2.0})
+    assert heavy.model.m == 2.0                      # designed for the vehicle it flies
+    varied = load_scenario(load_scenario("paper"), {"plant.m": 2.0})
+    assert varied.plant.m == 2.0 and varied.model.m == 1.0   # a variation of the true plant
 
 
 def test_paper_nominal(paper, nominal):
@@ -329,5 +339,6 @@ def test_file_without_base_uses_defaults_and_file_name(tmp_path, paper):
     sc = load_scenario(str(path))
     assert sc.name == "lean"
     assert sc.plant.m == 1.5
+    assert sc.model.m == 1.5
     assert sc.replace(name="paper", description=paper.description,
-                      plant=paper.plant) == paper
+                      plant=paper.plant, model=paper.model) == paper

@@ -120,6 +120,7 @@ def to_c(scenario: Scenario, controller: str):
     ctl = c.controller
     ctl.kind = CONTROLLERS[controller]
     ctl.plant = c.plant
+    ctl.plant.m, ctl.plant.g = scenario.model.m, scenario.model.g
     ctl.altitude.k_z1, ctl.altitude.k_z2 = scenario.altitude.k_z1, scenario.altitude.k_z2
     ctl.yaw.k_psi, ctl.yaw.beta_psi = scenario.yaw.k_psi, scenario.yaw.beta_psi
     ctl.yaw.literal = int(scenario.yaw.law == "literal")

@@ -33,6 +33,15 @@ class Plant:
 
 
 @dataclass(frozen=True)
+class Model:
+    """The controller's model of the vehicle. 0 stands for the plant's value as the scenario is
+    loaded (a controller designed for the vehicle); Monte Carlo variations of the plant then
+    leave the model at its nominal value."""
+    m: float = nonnegative(0.0, "kg", "mass the controllers assume; 0 = plant.m")
+    g: float = nonnegative(0.0, "m/s^2", "gravity the controllers assume; 0 = plant.g")
+
+
+@dataclass(frozen=True)
 class Initial:
     """Initial state (Table 1, I.C.)."""
     x: float = finite(1.0, "m")

@@ -17,8 +17,8 @@ from typing import Any, Dict, List, Mapping, Optional
 
 import tomli_w
 
-from .params import (Altitude, Disturbances, Ftsmc, Initial, Noise, Ntsmc, Plant, Reference,
-                     Sim, Wind, Yaw, table)
+from .params import (Altitude, Disturbances, Ftsmc, Initial, Model, Noise, Ntsmc, Plant,
+                     Reference, Sim, Wind, Yaw, table)
 from .schema import ScenarioError, rule_of
 
 if sys.version_info >= (3, 11):
@@ -36,6 +36,7 @@ class Scenario:
     name: str = "custom"
     description: str = ""
     plant: Plant = table(Plant)
+    model: Model = table(Model)
     initial: Initial = table(Initial)
     reference: Reference = table(Reference)
     disturbance: Disturbances = table(Disturbances)
@@ -213,9 +214,18 @@ def load_scenario(name_or_path: "str | Scenario" = "paper",
             raw["name"] = os.path.splitext(os.path.basename(name_or_path))[0]
     for key, value in (overrides or {}).items():
         _set_dotted(raw, key, value)
-    scenario = _build(Scenario, raw, "")
+    scenario = _resolve_model(_build(Scenario, raw, ""))
     _check_cross_fields(scenario)
     return scenario
+
+
+def _resolve_model(sc: Scenario) -> Scenario:
+    """model.m = 0 and model.g = 0 become the plant's values."""
+    m = sc.model.m or sc.plant.m
+    g = sc.model.g or sc.plant.g
+    if (m, g) == (sc.model.m, sc.model.g):
+        return sc
+    return dataclasses.replace(sc, model=Model(m=m, g=g))
 
 
 def scenario_to_dict(sc: Any) -> Dict[str, Any]:
