@@ -19,15 +19,15 @@ test: $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float)
 
 $(BIN)/%: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
 	@mkdir -p $(BIN)
-	$(CC) $(STRICT) -o $@ $< $(SOURCES) -lm
+	$(CC) $(STRICT) -o $@ $< $(SOURCES) -lm -pthread
 
 $(BIN)/%-sanitize: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
 	@mkdir -p $(BIN)
-	$(CC) $(SANITIZE) -o $@ $< $(SOURCES) -lm
+	$(CC) $(SANITIZE) -o $@ $< $(SOURCES) -lm -pthread
 
 $(BIN)/%-float: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
 	@mkdir -p $(BIN)
-	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(SOURCES) -lm
+	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(SOURCES) -lm -pthread
 
 clean:
 	rm -rf $(BIN)

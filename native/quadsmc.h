@@ -347,6 +347,10 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every);
 int qs_simulate(const qs_scenario *scenario, qs_record *records, size_t capacity,
                 size_t record_every, qs_run_summary *summary);
 
+/* --- batches: N runs on a pool of threads (batch.c) --- */
+int qs_batch_run(const qs_scenario *scenarios, size_t n, int threads, qs_record *records,
+                 size_t records_per_run, size_t record_every, qs_run_summary *summaries);
+
 /* CFFI-END */
 
 #ifdef __cplusplus

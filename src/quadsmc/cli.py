@@ -70,6 +70,19 @@ def _cmd_wind(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_montecarlo(args: argparse.Namespace) -> int:
+    from .montecarlo import run_montecarlo
+    from .scenario import load_scenario
+    data = run_montecarlo(load_scenario(args.scenario), runs=args.runs, seed=args.seed,
+                          out_dir=args.out, controllers=args.controller or ("ftsmc", "ntsmc"),
+                          varies=args.vary or (), workers=args.workers,
+                          scheduler=args.scheduler, keep_hz=args.keep_trajectories, log=print)
+    for controller in data["meta"]["controllers"]:
+        entry = data[controller]
+        print(f"{controller}: {entry['runs']} runs, {entry['domain_exits']} left the domain")
+    return EXIT_OK
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
     failures = reproduce(args.out, log=print)
@@ -123,6 +136,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="realisations (seeds seed .. seed + N - 1) for the statistics")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_wind)
+
+    p = sub.add_parser("montecarlo", help="seeded batch of flights: runs.csv, summary.json, "
+                       "envelope.png, distributions.png")
+    p.add_argument("scenario", help="preset name or TOML path")
+    p.add_argument("--runs", type=int, required=True, metavar="N")
+    p.add_argument("--seed", type=int, required=True, metavar="S")
+    p.add_argument("--controller", action="append", choices=("ftsmc", "ntsmc"),
+                   help="repeatable; default both")
+    p.add_argument("--vary", action="append", metavar="KEY=DIST",
+                   help="uniform(a,b), normal(mu,sigma), choice(a,b,...) or a constant over a "
+                   "dotted key, e.g. --vary plant.m=uniform(0.8,1.2) (repeatable)")
+    p.add_argument("--workers", type=int, metavar="K", help="threads (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the chunks on this Dask cluster, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--keep-trajectories", type=float, metavar="HZ",
+                   help="keep every run's trajectory decimated to HZ (in the chunk files)")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_montecarlo)
 
     p = sub.add_parser("scenarios", help="list the presets")
     p.set_defaults(func=_cmd_scenarios)

@@ -203,9 +203,15 @@ def parse_overrides(items: List[str]) -> Dict[str, Any]:
 
 def load_scenario(name_or_path: "str | Scenario" = "paper",
                   overrides: Optional[Mapping[str, Any]] = None) -> Scenario:
-    """A preset name or a TOML path, with optional dotted-key overrides, validated."""
+    """A preset name, a TOML path, TOML text or a Scenario, with optional dotted-key
+    overrides, validated."""
     if isinstance(name_or_path, Scenario):
         raw = scenario_to_dict(name_or_path)
+    elif "\n" in name_or_path:  # TOML text, as scenario_to_toml writes it
+        try:
+            raw = _expand_inherit(tomllib.loads(name_or_path))
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError(f"scenario text: {exc}") from None
     else:
         own = _read_toml(name_or_path)
         named = "name" in own

@@ -1,0 +1,74 @@
+/* batch.c - N independent runs on a pool of POSIX threads. Each run is qs_simulate on its own
+ * scenario (own parameters and seed) writing its own slice of the outputs, so the results are the
+ * same for any thread count and the same as N single runs. */
+#include <pthread.h>
+
+#include "internal.h"
+
+typedef struct {
+    const qs_scenario *scenarios;
+    size_t n;
+    size_t stride;            /* run i is done by the thread with index i % stride */
+    size_t first;
+    qs_record *records;       /* n * records_per_run, or NULL */
+    size_t records_per_run;
+    size_t record_every;
+    qs_run_summary *summaries;
+} batch_slice;
+
+static void *run_slice(void *arg)
+{
+    const batch_slice *b = (const batch_slice *)arg;
+    size_t i;
+    for (i = b->first; i < b->n; i += b->stride) {
+        qs_record *rec = b->records ? b->records + i * b->records_per_run : NULL;
+        qs_simulate(&b->scenarios[i], rec, b->records_per_run, b->record_every, &b->summaries[i]);
+    }
+    return NULL;
+}
+
+/* Runs scenarios[0..n) on `threads` threads (<= 1: in the calling thread). records, when not
+ * NULL, holds records_per_run records for each run, every record_every-th plant step (see
+ * qs_record_count). Returns the number of runs whose status is not QS_OK and not a domain exit
+ * (a configuration or capacity error), or -1 when threads could not be started. */
+int qs_batch_run(const qs_scenario *scenarios, size_t n, int threads, qs_record *records,
+                 size_t records_per_run, size_t record_every, qs_run_summary *summaries)
+{
+    enum { MAX_THREADS = 256 };
+    pthread_t handles[MAX_THREADS];
+    batch_slice slices[MAX_THREADS];
+    size_t t, count, started = 0;
+    int errors = 0;
+
+    count = threads < 1 ? 1 : (size_t)threads;
+    if (count > MAX_THREADS)
+        count = MAX_THREADS;
+    if (count > n)
+        count = n ? n : 1;
+    for (t = 0; t < count; ++t) {
+        slices[t].scenarios = scenarios;
+        slices[t].n = n;
+        slices[t].stride = count;
+        slices[t].first = t;
+        slices[t].records = records;
+        slices[t].records_per_run = records_per_run;
+        slices[t].record_every = record_every;
+        slices[t].summaries = summaries;
+    }
+    if (count == 1) {
+        run_slice(&slices[0]);
+    } else {
+        for (t = 0; t < count; ++t) {
+            if (pthread_create(&handles[t], NULL, run_slice, &slices[t]) != 0)
+                break;
+            ++started;
+        }
+        for (t = 0; t < started; ++t)
+            pthread_join(handles[t], NULL);
+        if (started < count)
+            return -1;
+    }
+    for (t = 0; t < n; ++t)
+        errors += summaries[t].status >= QS_ERROR_CAPACITY;
+    return errors;
+}
