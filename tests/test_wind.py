@@ -278,7 +278,8 @@ def test_variance_s1_64_runs():
     """S1 over 64 runs of 600 s: within 12 % (u), 10 % (v), 5 % (w) of the standard's sigma^2."""
     series = wind.generate(S1, S1_V, DT, DURATION, seed=2000, runs=64)
     p = series.c_params
-    assert p.sigma_u == pytest.approx(1.457, rel=1e-3) and p.sigma_w == pytest.approx(0.772, rel=1e-3)
+    assert p.sigma_u == pytest.approx(1.457, rel=1e-3)
+    assert p.sigma_w == pytest.approx(0.772, rel=1e-3)
     assert (p.L_u, p.L_w) == (pytest.approx(67.37, rel=1e-3), pytest.approx(10.0, rel=1e-3))
     var = mean_square(series.samples[:, :, :3])
     err = var / np.array([p.sigma_u, p.sigma_v, p.sigma_w]) ** 2 - 1
@@ -586,15 +587,8 @@ def _one_line(stderr):
     (["--airspeed", "-2"], "--airspeed"),
     (["--runs", "0"], "--runs"),
     (["--sigma", "1", "1", "1"], "--length"),
-    pytest.param(["--sigma", "1", "1", "1", "--length", "10", "-10", "2"], "--length",
-                 marks=pytest.mark.xfail(strict=True, reason=(
-                     "the message names the internal key '--L_v', not the flag --length "
-                     "(turbulence_from_flags validates with the prefix '--' on Turbulence "
-                     "field names)"))),
-    pytest.param(["--v-min", "0"], "--v-min",
-                 marks=pytest.mark.xfail(strict=True, reason=(
-                     "the message names '--v_min' (the Turbulence field), not the flag "
-                     "--v-min"))),
+    (["--sigma", "1", "1", "1", "--length", "10", "-10", "2"], "--length"),
+    (["--v-min", "0"], "--v-min"),
 ])
 def test_cli_bad_input_exits_2_naming_the_flag(tmp_path, args, flag):
     out = tmp_path / "D"

@@ -83,6 +83,20 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import main_bench
+    try:
+        sizes = [int(v) for v in args.sizes.split(",")]
+    except ValueError:
+        raise BadInput(f"--sizes {args.sizes!r}: expected integers separated by commas") from None
+    if not sizes or any(n < 1 or n > 1_000_000 for n in sizes):
+        raise BadInput(f"--sizes {args.sizes!r}: each batch must have 1 to 1000000 runs")
+    if args.threads < 0 or args.threads > 256:
+        raise BadInput(f"--threads {args.threads}: must be 0 (the cores) to 256")
+    print(main_bench(args.json, sizes, args.threads))
+    return EXIT_OK
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
     failures = reproduce(args.out, log=print)
@@ -154,6 +168,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="keep every run's trajectory decimated to HZ (in the chunk files)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("bench", help="plant steps per second: one paper run and batches")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--sizes", default="1000,10000", help="batch sizes (default 1000,10000)")
+    p.add_argument("--threads", type=int, default=0, help="batch threads (default: the cores)")
+    p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("scenarios", help="list the presets")
     p.set_defaults(func=_cmd_scenarios)

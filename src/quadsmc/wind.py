@@ -183,4 +183,15 @@ def turbulence_from_flags(standard: str, altitude: float, w20: Optional[float],
             raw["w20"] = w20
         elif intensity is not None:
             raw["intensity"] = intensity
-    return _build(Turbulence, raw, "--")
+    try:
+        return _build(Turbulence, raw, "--")
+    except ScenarioError as exc:  # name the flag the user typed, not the scenario key
+        message = str(exc)
+        for key, flag in _FLAG_OF_KEY.items():
+            message = message.replace(f"--{key} ", f"{flag} ", 1)
+        raise ScenarioError(message) from None
+
+
+_FLAG_OF_KEY = {"sigma_u": "--sigma U", "sigma_v": "--sigma V", "sigma_w": "--sigma W",
+                "L_u": "--length U", "L_v": "--length V", "L_w": "--length W",
+                "v_min": "--v-min"}
