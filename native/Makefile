@@ -2,7 +2,7 @@
 # AddressSanitizer and UndefinedBehaviorSanitizer, and single precision (-DQS_USE_FLOAT).
 #   make -C native test
 CC ?= cc
-STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -I.
+STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fno-math-errno -I.
 SANITIZE = -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -I. \
            -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 SOURCES = $(wildcard src/*.c)

@@ -19,6 +19,7 @@ typedef float qs_real;
 #define QS_EXPM1 expm1f
 #define QS_LOG logf
 #define QS_POW powf
+#define QS_CBRT cbrtf
 #define QS_FABS fabsf
 #else
 typedef double qs_real;
@@ -32,6 +33,7 @@ typedef double qs_real;
 #define QS_EXPM1 expm1
 #define QS_LOG log
 #define QS_POW pow
+#define QS_CBRT cbrt
 #define QS_FABS fabs
 #endif
 

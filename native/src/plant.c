@@ -1,5 +1,5 @@
 /* plant.c - the quadrotor model of eq. (1) and the Table 1 disturbances. */
-#include "quadsmc.h"
+#include "internal.h"
 
 /* Drag acceleration from the air-relative velocity v_a = v - W (dryden.md): linear rotor drag
  * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis
@@ -70,4 +70,51 @@ void qs_sinusoids_eval(const qs_sinusoids *d, qs_real t, int derivative, qs_real
         default: out[i] = -d->amplitude[i] * w * w * QS_SIN(arg); break;
         }
     }
+}
+
+static void stepper_sync(qs_sinusoid_stepper *st, const qs_sinusoids *d)
+{
+    const qs_real t = (qs_real)st->step * st->h;
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const qs_real arg = d->omega[i] * t + d->phase[i];
+        st->sin_now[i] = QS_SIN(arg);
+        st->cos_now[i] = QS_COS(arg);
+    }
+}
+
+void qs_sinusoid_stepper_init(qs_sinusoid_stepper *st, const qs_sinusoids *d, qs_real h)
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        st->sin_half[i] = QS_SIN(QS_R(0.5) * d->omega[i] * h);
+        st->cos_half[i] = QS_COS(QS_R(0.5) * d->omega[i] * h);
+        st->sin_full[i] = QS_SIN(d->omega[i] * h);
+        st->cos_full[i] = QS_COS(d->omega[i] * h);
+    }
+    st->h = h;
+    st->step = 0;
+    stepper_sync(st, d);
+}
+
+/* Gamma at t, t + h/2 and t + h of the current step (sin(a + b) = sin a cos b + cos a sin b),
+ * then on to the next step. */
+void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
+                      qs_real at_t[6], qs_real at_half[6], qs_real at_full[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const qs_real a = d->amplitude[i];
+        const qs_real s = st->sin_now[i], c = st->cos_now[i];
+        const qs_real s_full = s * st->cos_full[i] + c * st->sin_full[i];
+        const qs_real c_full = c * st->cos_full[i] - s * st->sin_full[i];
+        at_t[i] = a * s;
+        at_half[i] = a * (s * st->cos_half[i] + c * st->sin_half[i]);
+        at_full[i] = a * s_full;
+        st->sin_now[i] = s_full;
+        st->cos_now[i] = c_full;
+    }
+    st->step += 1;
+    if (st->step % QS_SINUSOID_RESYNC == 0)
+        stepper_sync(st, d);
 }

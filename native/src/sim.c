@@ -30,18 +30,19 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
 
 /* Classical fourth-order Runge-Kutta over [t, t + h], input and turbulence held, disturbances
  * and gust at t, t + h/2, t + h. */
-static void rk4_step(const qs_scenario *sc, const qs_wind_state *ws, qs_real t, qs_real h,
-                     qs_real x[12], const qs_real input[4])
+static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
+                     const qs_wind_state *ws, qs_real t, qs_real h, qs_real x[12],
+                     const qs_real input[4])
 {
     qs_real k1[12], k2[12], k3[12], k4[12], tmp[12], gamma_0[6], gamma_half[6], gamma_1[6];
-    qs_real wind_0[3], wind_half[3], wind_1[3];
+    qs_real wind_0[3] = {0, 0, 0}, wind_half[3] = {0, 0, 0}, wind_1[3] = {0, 0, 0};
     int i;
-    qs_sinusoids_eval(&sc->disturbance, t, 0, gamma_0);
-    qs_sinusoids_eval(&sc->disturbance, t + QS_R(0.5) * h, 0, gamma_half);
-    qs_sinusoids_eval(&sc->disturbance, t + h, 0, gamma_1);
-    qs_wind_eval(ws, &sc->wind, t, wind_0);
-    qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
-    qs_wind_eval(ws, &sc->wind, t + h, wind_1);
+    qs_sinusoids_rk4(stepper, &sc->disturbance, gamma_0, gamma_half, gamma_1);
+    if (ws->active) {
+        qs_wind_eval(ws, &sc->wind, t, wind_0);
+        qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
+        qs_wind_eval(ws, &sc->wind, t + h, wind_1);
+    }
     qs_plant_derivative(&sc->plant, x, input, gamma_0, wind_0, k1);
     for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
     qs_plant_derivative(&sc->plant, tmp, input, gamma_half, wind_half, k2);
@@ -160,6 +161,7 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     qs_controller_memory memory;
     qs_run_metrics metrics;
     qs_wind_state wind;
+    qs_sinusoid_stepper stepper;
     noise_state noise;
     qs_real x[12], meas[12], input[4] = {0, 0, 0, 0}, diag[12] = {0}, w_now[3];
     qs_real h, control_dt;
@@ -184,6 +186,7 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     qs_controller_reset(&memory);
     metrics_init(&metrics, sc);
     qs_wind_init(&wind, &sc->wind, sc->seed, x);
+    qs_sinusoid_stepper_init(&stepper, &sc->disturbance, h);
     noise_init(&noise, &sc->noise, sc->seed);
 
     for (i = 0; i <= steps; ++i) {
@@ -212,7 +215,7 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
         metrics_update(&metrics, t, x, input);
         if (i == steps)
             break;
-        rk4_step(sc, &wind, t, h, x, input);
+        rk4_step(sc, &stepper, &wind, t, h, x, input);
         qs_wind_step(&wind, &sc->wind, x, h);
         summary->n_steps += 1;
     }

@@ -51,6 +51,7 @@ qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real state[12])
 void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12])
 {
     qs_wind_mean(w, ws->mean);
+    ws->active = w->mean_speed != 0 || w->turbulence || w->gust.duration > 0;
     ws->airspeed_used = qs_wind_airspeed(w, state);
     if (w->turbulence)
         qs_dryden_init(&ws->dryden, &w->dryden, seed);

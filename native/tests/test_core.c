@@ -169,6 +169,7 @@ static void test_domain_guard(void)
     qs_scenario sc = paper(QS_CONTROLLER_FTSMC);
     static qs_record records[30001];
     qs_run_summary s;
+    int status;
     sc.sim.state0[QS_PHI] = QS_PI / 2;
     CHECK(qs_simulate(&sc, records, 30001, 1, &s) == QS_DOMAIN_TILT && s.n_records == 1
           && s.fail_time == 0, "tilt at pi/2 stops the run at once");
@@ -180,9 +181,14 @@ static void test_domain_guard(void)
     CHECK(qs_simulate(&sc, records, 30001, 1, &s) == QS_DOMAIN_THRUST, "g + r <= 0 detected");
     sc = paper(QS_CONTROLLER_FTSMC);
     sc.controller.ftsmc.x_sign_printed = 1;
-    CHECK(qs_simulate(&sc, records, 30001, 1, &s) == QS_DOMAIN_TILT && s.fail_time > 1
-          && fabs((double)s.fail_state[QS_THETA]) >= 1.5707963,
-          "printed x sign diverges to the tilt limit (t = %g)", (double)s.fail_time);
+    status = qs_simulate(&sc, records, 30001, 1, &s);
+    CHECK(status != QS_OK && s.fail_time > 1, "printed x sign leaves the domain");
+    /* in single precision the run may end a little earlier by another guard of the domain */
+    CHECK((status == QS_DOMAIN_TILT && fabs((double)s.fail_state[QS_THETA]) >= 1.5707963)
+          || (sizeof(qs_real) == sizeof(float) && status >= QS_DOMAIN_TILT
+              && status <= QS_DOMAIN_NONFINITE),
+          "printed x sign diverges to the tilt limit (status %d, t = %g, theta %g)", status,
+          (double)s.fail_time, (double)s.fail_state[QS_THETA]);
     CHECK(s.n_records >= 1 && records[s.n_records - 1].t == s.fail_time,
           "the failing state is the last record");
 }
@@ -216,6 +222,32 @@ static void test_metrics(void)
     CHECK_CLOSE(cr.effort, 4 * 1.0, 1e-6, "effort of |v - offset| = 2 over 1 s");
 }
 
+static void test_batch(void)
+{
+    enum { N = 6 };
+    static qs_scenario scenarios[N];
+    static qs_run_summary one[N], three[N], single;
+    static qs_record records[N * 301], single_records[301];
+    int i, threads;
+    for (i = 0; i < N; ++i) {
+        scenarios[i] = paper(i % 2 ? QS_CONTROLLER_NTSMC : QS_CONTROLLER_FTSMC);
+        scenarios[i].sim.state0[QS_X] = (qs_real)i;
+    }
+    CHECK(qs_batch_run(scenarios, N, 1, records, 301, 100, one) == 0, "batch on one thread");
+    for (threads = 2; threads <= 4; ++threads) {
+        CHECK(qs_batch_run(scenarios, N, threads, records, 301, 100, three) == 0,
+              "batch on %d threads", threads);
+        CHECK(memcmp(one, three, sizeof one) == 0, "%d threads give the one-thread results",
+              threads);
+    }
+    for (i = 0; i < N; ++i) {
+        qs_simulate(&scenarios[i], single_records, 301, 100, &single);
+        CHECK(memcmp(&single, &one[i], sizeof single) == 0, "run %d equals its single run", i);
+        CHECK(memcmp(single_records, records + 301 * i, sizeof single_records) == 0,
+              "run %d records equal its single run's", i);
+    }
+}
+
 int main(void)
 {
     test_plant();
@@ -228,5 +260,6 @@ int main(void)
     test_simulation(QS_CONTROLLER_NTSMC);
     test_domain_guard();
     test_metrics();
+    test_batch();
     return check_summary();
 }

@@ -35,7 +35,7 @@ ffibuilder.set_source(
     '#include "quadsmc.h"\n',
     sources=sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(NATIVE, "src", "*.c"))),
     include_dirs=[os.path.relpath(NATIVE, ROOT)],
-    extra_compile_args=["-std=c99", "-O2", "-pthread"],
+    extra_compile_args=["-std=c99", "-O2", "-fno-math-errno", "-pthread"],
     extra_link_args=["-pthread"],
     libraries=["m"],
 )
