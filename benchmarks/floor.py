@@ -24,9 +24,11 @@ What it does, and the assumptions (each also printed):
       dependent integer adds (1 cycle each on every x86-64 core since the P6, so adds/second is
       cycles/second under whatever turbo the VM gets); the scalar double add/mul/FMA/div rates
       and the glibc libm costs measured by a C microbenchmark compiled here with cc, on arguments
-      like the run's (sin of omega*t up to 1350 rad, sincos/cos/tan of small angles, pow of
-      |s|^1.5 and |s|^0.5, atan). Throughput = independent calls back to back; latency = each
-      argument depends on the previous result.
+      like the run's (sin/cos/sincos/tan of angles within 0.3 rad, as the attitude angles and the
+      wind heading 0; also sin of omega t up to 1350 rad, as the disturbances took before they
+      went to a recurrence; pow of |s|^1.5 and |s|^0.5 and atan). Throughput = independent calls
+      back to back; latency = each argument waits for the previous result. Calls whose
+      arguments are special (sin(0) and cos(0) of the wind heading) cost less than measured.
   (d) the floor, cycles per plant step, for the operations of (a) as written:
         throughput bound = (adds + muls) / (scalar FP ops per cycle measured, 2 here: the core
                            is built for baseline x86-64, SSE2, and -std=c99 turns off FMA
@@ -77,10 +79,11 @@ OPS = {
     "input check": dict(where="sim.c: input_status", per_step=1, add=4, note="4 x (v - v)"),
     # altitude.c: qs_altitude_law -- eq. (3) r, eq. (20) r_dot, r_ddot.
     "altitude law": dict(where="altitude.c: qs_altitude_law", per_step=1, add=4, mul=6,
-                         note="r = -kz1 z_dot - kz2 (z - z_d); r_dot, r_ddot: 2 mul 1 add each"),
+                         note="r = -kz1 z_dot - kz2 (z - z_d) [2 mul 2 add]; r_dot, r_ddot "
+                              "[2 mul 1 add each]"),
     # altitude.c: qs_thrust -- eq. (2) u = m (g + r) / (cos theta cos phi).
     "thrust": dict(where="altitude.c: qs_thrust", per_step=1, add=1, mul=2, div=1,
-                   libm={"cos": 2}, note="cos(theta), cos(phi): two separate calls"),
+                   libm={"cos": 2}, note="cos(theta), cos(phi): two calls"),
     # altitude.c: qs_yaw_torque -- eq. (4), corrected form.
     "yaw law": dict(where="altitude.c: qs_yaw_torque", per_step=1, add=3, mul=3,
                     note="s = psi_dot + b (psi - psi_d); -b psi_dot - k sgn(s)"),
@@ -89,17 +92,23 @@ OPS = {
     # controller.c: ftsmc_inputs -- per channel: g + r[0]; with disturbance "unknown" the three
     # Gamma arrays are memset to 0 (no sinusoid evaluated).
     "FTSMC inputs": dict(where="controller.c: ftsmc_inputs", per_step=2, add=1,
-                         note="2 channels; memset of 3 x 6 doubles, copies"),
+                         note="memset of 3 x 6 doubles, copies"),
     # ftsmc.c: qs_ftsmc_channel_update -- eqs. (10)-(28), (16), per channel (y/roll, x/pitch):
-    #   tan, cos, sec2 = 1/(c c) [1 mul 1 div]; accel [2 mul]; jerk [4 mul 1 add];
-    #   snap_free [10 mul 2 add]; b [2 mul]; nu [1 mul 2 add]; e [1 mul 2 add];
-    #   e_dot [2 mul 3 add]; s [1 mul 1 add]; e_ddot_free [2 mul 3 add];
-    #   reaching law eq. (26): k1 sgn, k2 sig^alpha, k3 sig^gamma (2 pow), k4 s [6 mul 3 add];
-    #   torque eq. (28) [1 mul 2 add 1 div]; angle_d = atan(.../(sign gr)) [2 mul 1 add 1 div].
-    "FTSMC channel": dict(where="ftsmc.c: qs_ftsmc_channel_update (+ qs_ftsmc_reaching_law)",
-                          per_step=2, add=20, mul=35, div=3,
-                          libm={"tan": 1, "cos": 1, "pow": 2, "atan": 1},
-                          note="2 channels; pow(|s|, 1.5) and pow(|s|, 0.5) in qs_sig"),
+    #   cos(a), sin(a) (GCC: one sincos), tan = sin/cos [1 div], sec2 = 1/(c c) [1 mul 1 div];
+    #   accel [2 mul]; jerk [4 mul 1 add]; snap_free [10 mul 2 add]; b [2 mul];
+    #   nu [1 mul 2 add]; e [1 mul 2 add]; e_dot [2 mul 3 add]; s [1 mul 1 add];
+    #   e_ddot_free [2 mul 3 add]; torque eq. (28) [1 mul 2 add 1 div];
+    #   angle_d = atan((-nu - k v)/(sign gr)) eq. (16) [2 mul 1 add 1 div, atan].
+    "FTSMC channel": dict(where="ftsmc.c: qs_ftsmc_channel_update", per_step=2,
+                          add=17, mul=29, div=4, libm={"sincos": 1, "atan": 1},
+                          note="tan from sin/cos; pow gone (see the reaching law)"),
+    # ftsmc.c: qs_ftsmc_reaching_law + internal.h: qs_sig, qs_pow_nonneg -- eq. (26):
+    # -k1 sgn s - k2 |s|^1.5 sgn s - k3 |s|^0.5 sgn s - k4 s with alpha = 1.5, gamma = 0.5 taken
+    # by qs_pow_nonneg as |s| sqrt|s| and sqrt|s| [2 sqrt, 1 mul]; 2 x sgn [2 mul];
+    # k1..k4 [4 mul]; 3 add.
+    "reaching law": dict(where="ftsmc.c: qs_ftsmc_reaching_law, internal.h: qs_sig",
+                         per_step=2, add=3, mul=7, sqrt=2,
+                         note="exponent tests are compares, not counted"),
     # metrics.c: qs_axis_metrics_update -- x, y, z, psi: e, beyond, h, IAE/ISE/ITAE trapezoids,
     # the 2 % and 5 % bands.
     "axis metrics": dict(where="metrics.c: qs_axis_metrics_update", per_step=4, add=8, mul=13,
@@ -109,43 +118,57 @@ OPS = {
     # total variation.
     "control metrics": dict(where="metrics.c: qs_control_metrics_update", per_step=4, add=6,
                             mul=2, note="w, held [2 add]; effort [2 mul 2 add]; TV [2 add]"),
-    # sim.c: rk4_step -- t + h/2, t + h.
-    "RK4 stage times": dict(where="sim.c: rk4_step", per_step=1, add=2, mul=1),
-    # plant.c: qs_sinusoids_eval (derivative 0) at t, t + h/2, t + h: six channels, each
-    # A sin(w t + phase) [2 mul 1 add, 1 sin]; arguments w t grow to 45 x 30 = 1350 rad.
-    "disturbance sinusoids": dict(where="plant.c: qs_sinusoids_eval", per_step=3, add=6, mul=12,
-                                  libm={"sin": 6}, note="3 evaluations x 6 channels"),
-    # wind.c: qs_wind_eval at t, t + h/2, t + h: mean + turbulence + gust (gust off).
-    "wind at stage times": dict(where="wind.c: qs_wind_eval", per_step=3, add=6,
-                                note="3 components x 2 adds; all zeros in this run"),
+    # plant.c: qs_sinusoids_rk4 -- Gamma at t, t + h/2, t + h for six channels by angle addition:
+    # s_full, c_full [4 mul 2 add]; a s [1 mul]; a (s ch + c sh) [3 mul 1 add]; a s_full [1 mul].
+    "disturbance sinusoids": dict(where="plant.c: qs_sinusoids_rk4", per_step=6, add=3, mul=9,
+                                  note="6 channels; plus integer step % 1024"),
+    # plant.c: stepper_sync -- every QS_SINUSOID_RESYNC = 1024 steps, sin and cos afresh.
+    "disturbance resync": dict(where="plant.c: stepper_sync", per_step=6 / 1024, add=1, mul=2,
+                               libm={"sincos": 1}, note="6 channels once per 1024 steps"),
+    # sim.c: rk4_step -- wind is inactive (ws->active = 0): qs_wind_eval is skipped.
     # plant.c: qs_plant_derivative, 4 RK4 stages: u/m [1 div]; x_ddot [1 mul 2 add];
     # y_ddot [2 mul 2 add]; z_ddot [2 mul 3 add]; 3 angular [3 add]. The source calls
     # sin(theta), cos(theta) twice, sin(phi), cos(phi); GCC makes 2 sincos.
     "plant derivative": dict(where="plant.c: qs_plant_derivative", per_step=4, add=10, mul=5,
                              div=1, libm={"sincos": 2},
-                             note="4 stages; drag skipped (d_xy = d_z = cd_area = 0)"),
-    # sim.c: rk4_step -- the three stage states tmp = x + c h k (12 states each).
+                             note="drag skipped (d_xy = d_z = cd_area = 0)"),
+    # sim.c: rk4_step -- the three stage states tmp = x + c h k (12 states each), c h once.
     "RK4 stage states": dict(where="sim.c: rk4_step", per_step=3, add=12, mul=12),
+    "RK4 stage constant": dict(where="sim.c: rk4_step", per_step=1, mul=1, note="0.5 h"),
     # sim.c: rk4_step -- x += h/6 (k1 + 2 k2 + 2 k3 + k4): h/6 once, then 3 mul 4 add each.
     "RK4 combine": dict(where="sim.c: rk4_step", per_step=1, add=48, mul=36, div=1),
     # wind.c: qs_wind_step -> qs_wind_airspeed -> qs_wind_mean: called every step although the
     # turbulence is off; the early return comes after the airspeed is computed:
     # mean = speed (cos, sin)(heading) [2 mul, sin, cos]; |v - mean| [3 add 3 mul 3 add, sqrt].
-    "wind step (unused airspeed)": dict(where="wind.c: qs_wind_step / qs_wind_airspeed / "
+    "wind step (unused airspeed)": dict(where="wind.c: qs_wind_step, qs_wind_airspeed, "
                                               "qs_wind_mean",
                                         per_step=1, add=6, mul=5, sqrt=1,
                                         libm={"sin": 1, "cos": 1},
                                         note="wasted: turbulence is off in this run"),
 }
 
+# The sources OPS was counted from (sha256, first 12 hex digits). The script says which have
+# changed since, as the table must then be counted again for them.
+COUNTED_FROM = {
+    "native/src/sim.c": "804e5101031b",
+    "native/src/plant.c": "7d11f4edc899",
+    "native/src/controller.c": "872645b7096b",
+    "native/src/ftsmc.c": "9f2eacd9b026",
+    "native/src/altitude.c": "7ff322647638",
+    "native/src/metrics.c": "0dde25a6af2a",
+    "native/src/wind.c": "aee419a7ba53",
+    "native/src/internal.h": "02887c330501",
+    "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
+}
+
 # The loop-carried critical path of one step, for the latency bound: from the pitch angle of the
-# state to the next step's pitch angle. Controller (ftsmc.c): cos(angle) -> c*c -> 1/(c c) ->
-# gr*sec2 -> *rate -> jerk add -> e_dot (2 adds) -> s add -> pow(|s|) -> *sgn -> *k2 -> 2 adds
-# (reaching law) -> 2 adds (torque numerator) -> / b = tau. RK4 (sim.c, plant.c): tau + Gamma ->
-# *h/2 -> + theta_dot (k2) -> *2 -> + (sum) -> + -> * h/6 -> + theta. Other chains (the position
-# and velocity through sincos of the stage angles) are about as long; this one is taken as the
-# representative. An estimate, documented, not a measurement.
-CRITICAL_PATH = {"cos": 1, "pow": 1, "div": 2, "mul": 8, "add": 12}
+# state to the next step's pitch angle. Controller (ftsmc.c): sincos(angle) -> c*c -> 1/(c c)
+# -> gr*sec2 -> *rate -> jerk add -> *sign -> e_dot (2 adds) -> s add -> sqrt|s| -> |s| sqrt|s|
+# -> *sgn -> *k2 -> 3 adds (reaching law) -> 2 adds (torque numerator) -> / b = tau.
+# RK4 (sim.c, plant.c): tau + Gamma -> *h/2 -> + theta_dot (= k2 of theta) -> *2 -> 3 adds
+# (the combine) -> *h/6 -> + theta. Other chains (the velocities through sincos of the stage
+# angles) are about as long; this one stands for them. An estimate, documented, not measured.
+CRITICAL_PATH = {"sincos": 1, "sqrt": 1, "div": 2, "mul": 10, "add": 15}
 
 STEPS_SHORT, STEPS_LONG = 10_000, 30_000   # the two callgrind flights: 10 s and 30 s at 1 kHz
 
@@ -212,7 +235,7 @@ MICROBENCH_C = r"""
 
 #define N 30000           /* one argument per plant step of the 30 s flight */
 #define REPS 9            /* best of REPS passes: the least disturbed one */
-static double a_sin[N], a_angle[N], a_atan[N], a_pow[N];
+static double a_sin[N], a_angle[N], a_atan[N], a_pow[N];  /* a_angle[0] = 0 */
 static volatile double sink;
 
 static double now(void)
@@ -265,79 +288,73 @@ static double clock_hz(void)
     printf("%s %.4f %.4f\n", label, 1e9 * best_tp / N, 1e9 * best_lat / N);        \
 } while (0)
 
-/* Scalar FP: latency of a dependent chain, throughput over 8 (10 for FMA) chains. */
-#define CHAIN 2000000L
+/* Scalar double add/mul/div/FMA: latency of one dependent chain, throughput over independent
+ * chains, in x86-64 inline assembly so that the compiler can neither merge nor vectorise the
+ * chains. Elsewhere nothing is printed and the Python side uses textbook values, saying so. */
+#if defined(__x86_64__) && defined(__GNUC__)
+#define R4(s) s s s s
+#define R25(s) R4(R4(s)) R4(R4(s)) s
+#define CHAIN 200000L
+#define TIME_ASM(label, per_iter, BODY) do {                                         \
+    double best = 1e30;                                                              \
+    int rep;                                                                         \
+    for (rep = 0; rep < REPS; ++rep) {                                               \
+        double a0 = 1.0 + 1e-3 * rep, a1 = 1.1, a2 = 1.2, a3 = 1.3, a4 = 1.4, a5 = 1.5, \
+               a6 = 1.6, a7 = 1.7, a8 = 1.8, a9 = 1.9, a10 = 2.0, a11 = 2.1;         \
+        volatile double vc = 0.9999999, vd = 1e-9;                                   \
+        const double c = vc, d = vd;                                                 \
+        double t0 = now(), t;                                                        \
+        long i;                                                                      \
+        for (i = 0; i < CHAIN; ++i) { BODY; }                                        \
+        t = (now() - t0) / ((double)CHAIN * (per_iter));                             \
+        if (t < best) best = t;                                                      \
+        sink = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7 + a8 + a9 + a10 + a11 + c + d;  \
+    }                                                                                \
+    printf("%s %.5f\n", label, 1e9 * best);                                          \
+} while (0)
+
+#define OUT12 "+x"(a0), "+x"(a1), "+x"(a2), "+x"(a3), "+x"(a4), "+x"(a5), "+x"(a6), \
+              "+x"(a7), "+x"(a8), "+x"(a9), "+x"(a10), "+x"(a11)
+#define ONE(op) op " %12, %0\n\t"
+#define FMA1(k) "vfmadd213sd %13, %12, %" #k "\n\t"
+#define FMA12 FMA1(0) FMA1(1) FMA1(2) FMA1(3) FMA1(4) FMA1(5) FMA1(6) FMA1(7) FMA1(8) \
+    FMA1(9) FMA1(10) FMA1(11)
+#define TWELVE(op) op " %12, %0\n\t" op " %12, %1\n\t" op " %12, %2\n\t" op " %12, %3\n\t" \
+    op " %12, %4\n\t" op " %12, %5\n\t" op " %12, %6\n\t" op " %12, %7\n\t"               \
+    op " %12, %8\n\t" op " %12, %9\n\t" op " %12, %10\n\t" op " %12, %11\n\t"
+
 static void scalar_rates(void)
 {
-    double best[6] = {1e30, 1e30, 1e30, 1e30, 1e30, 1e30};
-    int rep;
-    for (rep = 0; rep < REPS; ++rep) {
-        volatile double vc = 0.9999999, vd = 1e-9;
-        const double c = vc, d = vd;
-        double r = 1, r0 = 1, r1 = 1, r2 = 1, r3 = 1, r4 = 1, r5 = 1, r6 = 1, r7 = 1;
-        double t0, t;
-        long i;
-        t0 = now(); for (i = 0; i < CHAIN; ++i) r = r + d; t = now() - t0;
-        if (t < best[0]) best[0] = t; sink = r;
-        t0 = now(); for (i = 0; i < CHAIN; ++i) r = r * c; t = now() - t0;
-        if (t < best[1]) best[1] = t; sink = r;
-        t0 = now(); for (i = 0; i < CHAIN / 4; ++i) r = r / c; t = now() - t0;
-        if (t < best[2]) best[2] = 4 * t; sink = r;
-        t0 = now();
-        for (i = 0; i < CHAIN; ++i) {
-            r0 += d; r1 += d; r2 += d; r3 += d; r4 += d; r5 += d; r6 += d; r7 += d;
-        }
-        t = (now() - t0) / 8; if (t < best[3]) best[3] = t;
-        sink = r0 + r1 + r2 + r3 + r4 + r5 + r6 + r7;
-        t0 = now();
-        for (i = 0; i < CHAIN; ++i) {
-            r0 *= c; r1 *= c; r2 *= c; r3 *= c; r4 *= c; r5 *= c; r6 *= c; r7 *= c;
-        }
-        t = (now() - t0) / 8; if (t < best[4]) best[4] = t;
-        sink = r0 + r1 + r2 + r3 + r4 + r5 + r6 + r7;
-        t0 = now();
-        for (i = 0; i < CHAIN / 4; ++i) {
-            r0 = c / r0; r1 = c / r1; r2 = c / r2; r3 = c / r3;
-            r4 = c / r4; r5 = c / r5; r6 = c / r6; r7 = c / r7;
-        }
-        t = 4 * (now() - t0) / 8; if (t < best[5]) best[5] = t;
-        sink = r0 + r1 + r2 + r3 + r4 + r5 + r6 + r7;
+    TIME_ASM("add_latency", 100, __asm__ volatile(R25(ONE("addsd") ONE("addsd") ONE("addsd")
+             ONE("addsd")) : OUT12 : "x"(d)));
+    TIME_ASM("mul_latency", 100, __asm__ volatile(R25(ONE("mulsd") ONE("mulsd") ONE("mulsd")
+             ONE("mulsd")) : OUT12 : "x"(c)));
+    TIME_ASM("div_latency", 20, __asm__ volatile(R4(ONE("divsd")) R4(ONE("divsd"))
+             R4(ONE("divsd")) R4(ONE("divsd")) R4(ONE("divsd")) : OUT12 : "x"(c)));
+    TIME_ASM("add_throughput", 120, __asm__ volatile(R4(TWELVE("addsd")) R4(TWELVE("addsd"))
+             TWELVE("addsd") TWELVE("addsd") : OUT12 : "x"(d)));
+    TIME_ASM("mul_throughput", 120, __asm__ volatile(R4(TWELVE("mulsd")) R4(TWELVE("mulsd"))
+             TWELVE("mulsd") TWELVE("mulsd") : OUT12 : "x"(c)));
+    TIME_ASM("div_throughput", 24, __asm__ volatile(TWELVE("divsd") TWELVE("divsd")
+             : OUT12 : "x"(c)));
+    if (__builtin_cpu_supports("fma")) {
+        /* a = a * c + d (AT&T vfmadd213sd d, c, a) on twelve chains */
+        TIME_ASM("fma_throughput", 120, __asm__ volatile(
+            R4(FMA12) R4(FMA12) FMA12 FMA12 : OUT12 : "x"(c), "x"(d)));
     }
-    printf("add_latency %.4f\nmul_latency %.4f\ndiv_latency %.4f\n",
-           1e9 * best[0] / CHAIN, 1e9 * best[1] / CHAIN, 1e9 * best[2] / CHAIN);
-    printf("add_throughput %.4f\nmul_throughput %.4f\ndiv_throughput %.4f\n",
-           1e9 * best[3] / CHAIN, 1e9 * best[4] / CHAIN, 1e9 * best[5] / CHAIN);
-}
-
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target("fma"))) static void fma_rate(void)
-{
-    double best = 1e30;
-    int rep;
-    if (!__builtin_cpu_supports("fma")) return;
-    for (rep = 0; rep < REPS; ++rep) {
-        volatile double vc = 0.9999999, vd = 1e-9;
-        const double c = vc, d = vd;
-        double r[10] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1}, t0, t;
-        long i;
-        int k;
-        t0 = now();
-        for (i = 0; i < CHAIN; ++i)
-            for (k = 0; k < 10; ++k) r[k] = __builtin_fma(r[k], c, d);
-        t = (now() - t0) / 10;
-        if (t < best) best = t;
-        sink = r[0] + r[9];
-    }
-    printf("fma_throughput %.4f\n", 1e9 * best / CHAIN);
 }
 #else
-static void fma_rate(void) {}
+static void scalar_rates(void) {}
 #endif
 
-int main(void)
+int main(int argc, char **argv)
 {
     static const double omega[6] = {40, 45, 30, 30, 35, 45};
     int i;
+    if (argc > 1) {               /* "clock": the clock only, around the wall-time runs */
+        printf("clock_hz %.6e\n", clock_hz());
+        return 0;
+    }
     for (i = 0; i < N; ++i) {
         const double t = 1e-3 * i;
         a_sin[i] = omega[i % 6] * t;                 /* A sin(w t), w t up to 1350 rad */
@@ -347,8 +364,8 @@ int main(void)
     }
     printf("clock_hz %.6e\n", clock_hz());
     scalar_rates();
-    fma_rate();
-    BENCH("sin", a_sin, sin(x));
+    BENCH("sin", a_angle, sin(x));
+    BENCH("sin_large", a_sin, sin(x));
     BENCH("sincos", a_angle, sin(x) + cos(x));
     BENCH("cos", a_angle, cos(x));
     BENCH("tan", a_angle, tan(x));
@@ -384,9 +401,8 @@ def microbench(workdir: str) -> dict:
         parts = line.split()
         raw[parts[0]] = [float(p) for p in parts[1:]]
     hz = [raw.get("clock_hz", [0])[0], raw.get("clock_hz_after", [0])[0]]
-    out = {"compiler": cc, "flags": " ".join(cmd[1:4]), "clock_hz_before": hz[0],
-           "clock_hz_after": hz[1], "ns": {}, "cycles": {}}
-    out["clock_hz"] = max(hz) if max(hz) > 0 else None
+    out = {"compiler": cc, "flags": " ".join(cmd[1:4]), "exe": exe, "clock_hz_samples": hz,
+           "ns": {}}
     for key, values in raw.items():
         if key.startswith("clock_hz"):
             continue
@@ -394,29 +410,62 @@ def microbench(workdir: str) -> dict:
     return out
 
 
+# Used only where the assembly microbenchmark cannot run (not x86-64): Golden Cove-like values.
+TEXTBOOK_CYCLES = {"add": {"latency": 4.0, "throughput": 0.5},
+                   "mul": {"latency": 4.0, "throughput": 0.5},
+                   "div": {"latency": 14.0, "throughput": 4.0},
+                   "fma": {"throughput": 0.5}}
+
+
 def to_cycles(mb: dict, hz: float) -> dict:
-    """Cycles per call or per op: {name: {"throughput": c, "latency": c}}."""
+    """Cycles per call or per op: {name: {"throughput": c, "latency": c, ...}}."""
     ns = mb["ns"]
     cyc = {}
-    for name in ("sin", "sincos", "cos", "tan", "atan", "pow1.5", "pow0.5", "sqrt", "loop"):
+    for name in ("sin", "sin_large", "sincos", "cos", "tan", "atan", "pow1.5", "pow0.5", "sqrt",
+                 "loop"):
         if name in ns:
             tp, lat = ns[name]
             cyc[name] = {"throughput": tp * hz * 1e-9, "latency": lat * hz * 1e-9}
-    # The latency loop adds x = a[i] + r*0.0 (a mul and an add) to each call: remove it.
-    if "loop" in cyc:
-        chain = cyc["loop"]["latency"] - (ns["mul_latency"][0] * hz * 1e-9)  # loop: r = x*c
-        for name in cyc:
-            if name != "loop":
-                cyc[name]["latency_net"] = max(cyc[name]["latency"] - max(chain, 0), 0)
+    assumed = []
     for op in ("add", "mul", "div"):
-        cyc[op] = {"latency": ns[f"{op}_latency"][0] * hz * 1e-9,
-                   "throughput": ns[f"{op}_throughput"][0] * hz * 1e-9}
+        if f"{op}_latency" in ns:
+            cyc[op] = {"latency": ns[f"{op}_latency"][0] * hz * 1e-9,
+                       "throughput": ns[f"{op}_throughput"][0] * hz * 1e-9}
+        else:
+            cyc[op] = dict(TEXTBOOK_CYCLES[op])
+            assumed.append(op)
     if "fma_throughput" in ns:
         cyc["fma"] = {"throughput": ns["fma_throughput"][0] * hz * 1e-9}
+    else:
+        cyc["fma"] = dict(TEXTBOOK_CYCLES["fma"])
+        assumed.append("fma")
+    # The latency loop runs x = a[i] + r*0.0 (a mul and an add) before each call; "loop" is
+    # that chain plus one more mul: take the chain off every latency.
+    chain = max(cyc["loop"]["latency"] - cyc["mul"]["latency"], 0) if "loop" in cyc else 0
+    for name in ("sin", "sin_large", "sincos", "cos", "tan", "atan", "pow1.5", "pow0.5", "sqrt"):
+        if name in cyc:
+            cyc[name]["latency_net"] = max(cyc[name]["latency"] - chain, 0)
     pw = cyc.get("pow1.5"), cyc.get("pow0.5")
-    if all(pw):  # the run makes one of each per channel
+    if all(pw):
         cyc["pow"] = {k: 0.5 * (pw[0][k] + pw[1][k]) for k in pw[0]}
+    cyc["assumed"] = assumed
     return cyc
+
+
+def source_changes() -> list:
+    """The files of COUNTED_FROM whose contents differ now (the table may be stale for them)."""
+    import hashlib
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    changed = []
+    for rel, digest in COUNTED_FROM.items():
+        try:
+            with open(os.path.join(root, rel), "rb") as f:
+                now = hashlib.sha256(f.read()).hexdigest()[:12]
+        except OSError:
+            now = None
+        if now != digest:
+            changed.append(rel)
+    return changed
 
 
 # --------------------------------------------------------------------------------------------
@@ -431,6 +480,11 @@ for duration in (%r, %r):
     _, s = core.run(c, 0)
     print(duration, s.n_steps, s.status)
 """ % (STEPS_SHORT / 1000.0, STEPS_LONG / 1000.0)
+
+
+def clock_sample(exe: str) -> float:
+    run = subprocess.run([exe, "clock"], capture_output=True, text=True, timeout=60)
+    return float(run.stdout.split()[1])
 
 
 def parse_callgrind(path: str):
@@ -552,7 +606,8 @@ def wall_time(repeats: int, record_every: int) -> dict:
         samples.append(time.perf_counter() - t0)
         steps = s.n_steps
     med = statistics.median(samples)
-    return {"record_every": record_every, "steps": int(steps), "median_s": med,
+    return {"record_every": record_every, "steps": int(steps), "repeats": repeats,
+            "median_s": med,
             "min_s": min(samples), "ns_per_step": 1e9 * med / steps,
             "ns_per_step_min": 1e9 * min(samples) / steps}
 
@@ -568,17 +623,16 @@ def floor_model(counted: dict, cyc: dict) -> dict:
     libm_tp = {name: n * cyc[name]["throughput"] for name, n in counted["libm_calls"].items()}
     libm_lat = {name: n * cyc[name]["latency_net"] for name, n in counted["libm_calls"].items()}
     throughput = arith + div + sqrt + sum(libm_tp.values())
-    path = 0.0
-    for op, n in CRITICAL_PATH.items():
-        path += n * (cyc[op]["latency_net"] if op in ("cos", "pow") else cyc[op]["latency"])
-    fma_flops_per_cycle = (2.0 / cyc["fma"]["throughput"]) if "fma" in cyc else 4.0
+    path = {op: n * cyc[op].get("latency_net", cyc[op]["latency"])
+            for op, n in CRITICAL_PATH.items()}
+    fma_flops_per_cycle = 2.0 / cyc["fma"]["throughput"]
     simple = counted["flops"] / fma_flops_per_cycle + sum(libm_lat.values())
     return {"scalar_fp_ops_per_cycle": fp_ops_per_cycle,
             "peak_scalar_flops_per_cycle_fma": fma_flops_per_cycle,
             "throughput_bound": {"arith": arith, "div": div, "sqrt": sqrt, "libm": libm_tp,
                                  "total": throughput},
-            "critical_path": path,
-            "floor": max(throughput, path),
+            "critical_path": {"parts": path, "total": sum(path.values())},
+            "floor": max(throughput, sum(path.values())),
             "issue_model": {"flops_at_fma_peak": counted["flops"] / fma_flops_per_cycle,
                             "libm_at_latency": libm_lat, "total": simple}}
 
@@ -587,41 +641,52 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     ap.add_argument("--no-callgrind", action="store_true", help="skip the valgrind part")
-    ap.add_argument("--repeats", type=int, default=20, help="wall-time runs to take the median of")
+    ap.add_argument("--repeats", type=int, default=50,
+                    help="wall-time runs to take the median (and best) of")
     args = ap.parse_args(argv)
 
     counted = counted_totals()
     cpu = cpu_info()
     with tempfile.TemporaryDirectory(prefix="quadsmc-floor-") as work:
         mb = microbench(work)
+        if "error" in mb:
+            print(f"microbenchmark failed: {mb['error']}", file=sys.stderr)
+            return 1
+        clocks = list(mb["clock_hz_samples"])
+        clocks.append(clock_sample(mb["exe"]))
         wall0 = wall_time(args.repeats, 0)
+        clocks.append(clock_sample(mb["exe"]))
         wall1 = wall_time(args.repeats, 1)
+        clocks.append(clock_sample(mb["exe"]))
         cg = {"skipped": True} if args.no_callgrind else callgrind_measure(work)
-    if "error" in mb:
-        print(f"microbenchmark failed: {mb['error']}", file=sys.stderr)
-        return 1
-    hz = mb["clock_hz"] or (cpu.get("cpuinfo_mhz") or 0) * 1e6
+    clocks = [c for c in clocks if c > 0]
+    hz = statistics.median(clocks) if clocks else (cpu.get("cpuinfo_mhz") or 0) * 1e6
     cyc = to_cycles(mb, hz)
     fl = floor_model(counted, cyc)
     measured_cycles = wall0["ns_per_step"] * 1e-9 * hz
-    fraction = fl["floor"] / measured_cycles
-    result = {"cpu": cpu, "clock_hz": hz, "counted": counted, "ops_table": OPS,
-              "critical_path_ops": CRITICAL_PATH, "microbench_cycles": cyc,
-              "microbench_raw_ns": mb["ns"], "callgrind": cg, "wall_metrics_only": wall0,
-              "wall_recording": wall1, "measured_cycles_per_step": measured_cycles,
-              "floor_model": fl, "fraction_of_floor_reached": fraction}
+    best_cycles = wall0["ns_per_step_min"] * 1e-9 * hz
+    result = {"cpu": cpu, "clock_hz": hz, "clock_hz_samples": clocks,
+              "counted": counted, "ops_table": OPS, "sources_changed_since_count":
+              source_changes(), "critical_path_ops": CRITICAL_PATH, "microbench_cycles": cyc,
+              "microbench_raw_ns": mb["ns"], "microbench_flags": mb["flags"], "callgrind": cg,
+              "wall_metrics_only": wall0, "wall_recording": wall1,
+              "measured_cycles_per_step": measured_cycles,
+              "best_run_cycles_per_step": best_cycles, "floor_model": fl,
+              "fraction_of_floor_reached": fl["floor"] / measured_cycles,
+              "fraction_of_floor_reached_best_run": fl["floor"] / best_cycles,
+              "issue_model_fraction": fl["issue_model"]["total"] / measured_cycles}
     if not cg.get("skipped") and "error" not in cg:
         result["ipc"] = cg["instructions_per_step"] / measured_cycles
     if args.json:
         print(json.dumps(result, indent=2, default=str))
         return 0
-    report(result, mb)
+    report(result)
     return 0
 
 
-def report(r: dict, mb: dict) -> None:
-    cpu, c, cyc, fl, cg = r["cpu"], r["counted"], r["microbench_cycles"], r["floor_model"], \
-        r["callgrind"]
+def report(r: dict) -> None:
+    cpu, c, cyc, fl, cg = (r["cpu"], r["counted"], r["microbench_cycles"], r["floor_model"],
+                           r["callgrind"])
     hz = r["clock_hz"]
     print(f"machine: {cpu.get('model_name')} (family {cpu.get('family')} model "
           f"{cpu.get('model')}{', under a hypervisor' if cpu.get('hypervisor') else ''}), "
@@ -629,93 +694,126 @@ def report(r: dict, mb: dict) -> None:
           f"avx512f={cpu.get('avx512f')}")
     if cpu.get("core_guess"):
         print(f"         core, from the flags: {cpu['core_guess']}")
-    print(f"clock:   {hz / 1e9:.2f} GHz measured (dependent integer adds; before "
-          f"{mb['clock_hz_before'] / 1e9:.2f}, after {mb['clock_hz_after'] / 1e9:.2f}; the "
-          f"larger is used); /proc/cpuinfo says {cpu.get('cpuinfo_mhz')} MHz (the TSC)")
+    samples = ", ".join(f"{x / 1e9:.2f}" for x in r["clock_hz_samples"])
+    print(f"clock:   {hz / 1e9:.2f} GHz measured, median of [{samples}] (chains of dependent "
+          f"integer adds, 1 cycle each); /proc/cpuinfo: {cpu.get('cpuinfo_mhz')} MHz (the TSC "
+          "rate, not the core clock)")
     print()
     print("(a) counted from native/src, per plant step (paper FTSMC, metrics only):")
-    print(f"    {'entry':30s} {'x':>3s} {'add':>5s} {'mul':>5s} {'div':>4s}  libm    where")
+    print(f"    {'entry':28s} {'x':>6s} {'add':>6s} {'mul':>6s} {'div':>5s} {'sqrt':>5s}  "
+          f"{'libm calls':18s} where")
     for key, e in OPS.items():
         n = e["per_step"]
-        libm = ",".join(f"{k}{'x' + str(n * v) if n * v != 1 else ''}"
-                        for k, v in e.get("libm", {}).items())
-        print(f"    {key:30s} {n:3d} {n * e.get('add', 0):5d} {n * e.get('mul', 0):5d} "
-              f"{n * (e.get('div', 0) + e.get('sqrt', 0)):4d}  {libm or '-':7s} {e['where']}")
-    libm_str = ", ".join(f"{k} {v}" for k, v in sorted(c["libm_calls"].items()))
-    print(f"    total: {c['flops']} flops ({c['add']} add/sub, {c['mul']} mul, {c['div']} div, "
-          f"{c['sqrt']} sqrt) and {c['libm_calls_total']} libm calls ({libm_str})")
-    print("    (no FMA: the core is compiled -O2 -std=c99 for baseline x86-64; one 64-bit integer "
-          "division per step for i % substeps)")
+        libm = ", ".join(f"{k} {n * v:g}" for k, v in e.get("libm", {}).items())
+        print(f"    {key:28s} {n:6.4g} {n * e.get('add', 0):6.4g} {n * e.get('mul', 0):6.4g} "
+              f"{n * e.get('div', 0):5.4g} {n * e.get('sqrt', 0):5.4g}  {libm or '-':18s} "
+              f"{e['where']}")
+    libm_str = ", ".join(f"{k} {v:.4g}" for k, v in sorted(c["libm_calls"].items()))
+    print(f"    total: {c['flops']:.0f} flops ({c['add']:.0f} add/sub, {c['mul']:.0f} mul, "
+          f"{c['div']:.0f} div, {c['sqrt']:.0f} sqrt) and {c['libm_calls_total']:.3f} libm calls "
+          f"({libm_str})")
+    print("    not counted: compares, fabs/negation, copies, memset, and the integer i % substeps "
+          "and step % 1024 of every step")
+    if r["sources_changed_since_count"]:
+        print("    WARNING: changed since this table was counted: "
+              + ", ".join(r["sources_changed_since_count"]) + " -- the table may be stale there")
     print()
     if cg.get("skipped"):
         print("(b) callgrind: skipped (--no-callgrind)")
     elif "error" in cg:
         print(f"(b) callgrind: unavailable ({cg['error']})")
     else:
-        print(f"(b) callgrind, inside qs_simulate, ({cg['long_run_ir']:,} - {cg['short_run_ir']:,}) "
-              f"Ir / {STEPS_LONG - STEPS_SHORT} steps = {cg['instructions_per_step']:,.0f} "
-              f"instructions per plant step (valgrind took {cg['valgrind_seconds']:.0f} s)")
+        print(f"(b) callgrind, inside qs_simulate: ({cg['long_run_ir']:,} - "
+              f"{cg['short_run_ir']:,}) Ir / {STEPS_LONG - STEPS_SHORT} steps = "
+              f"{cg['instructions_per_step']:,.0f} instructions per plant step (valgrind took "
+              f"{cg['valgrind_seconds']:.0f} s)")
         libm_ir = sum(d["ir_per_step"] for d in cg["libm"].values())
         print(f"    libm calls from the core: {libm_ir:,.0f} instructions per step "
-              f"({100 * libm_ir / cg['instructions_per_step']:.0f} %):")
-        for fam, d in sorted(cg["libm"].items(), key=lambda kv: -kv[1]["ir_per_step"]):
+              f"({100 * libm_ir / cg['instructions_per_step']:.0f} %); against the table:")
+        families = sorted(set(cg["libm"]) | set(c["libm_calls"]),
+                          key=lambda f: -cg["libm"].get(f, {}).get("ir_per_step", 0))
+        for fam in families:
+            d = cg["libm"].get(fam, {"calls_per_step": 0, "ir_per_call": 0, "ir_per_step": 0,
+                                     "callers": {}})
             table = c["libm_calls"].get(fam, 0)
-            check = "matches the table" if abs(d["calls_per_step"] - table) < 1e-6 else \
-                f"TABLE SAYS {table}"
-            callers = ", ".join(f"{k} {v:g}" for k, v in sorted(d["callers"].items()))
-            print(f"      {fam:7s} {d['calls_per_step']:5.2f} calls/step x {d['ir_per_call']:6.1f} "
-                  f"Ir = {d['ir_per_step']:7.1f} Ir/step  [{check}; from {callers}]")
-        print("    quadsmc's functions called by qs_simulate, inclusive Ir per step:")
+            check = "= table" if abs(d["calls_per_step"] - table) < 1e-3 else \
+                f"TABLE SAYS {table:g}"
+            callers = ", ".join(f"{k} {v:.4g}" for k, v in sorted(d["callers"].items()))
+            print(f"      {fam:7s} {d['calls_per_step']:7.3f} calls/step x {d['ir_per_call']:6.1f} "
+                  f"Ir = {d['ir_per_step']:7.1f} Ir/step  [{check}] {callers}")
+        print("    functions called by qs_simulate, inclusive Ir per step:")
         for fn, d in sorted(cg["called_from_qs_simulate"].items(),
                             key=lambda kv: -kv[1]["inclusive_ir_per_step"]):
-            print(f"      {d['inclusive_ir_per_step']:7.1f}  {fn} (x{d['calls_per_step']:g})")
+            print(f"      {d['inclusive_ir_per_step']:7.1f}  {fn} (x{d['calls_per_step']:.4g})")
         print(f"      {cg['exclusive_ir_per_step'].get('qs_simulate', 0):7.1f}  qs_simulate "
-              "itself (the loop, state_status, rk4_step and metrics glue inlined)")
+              "itself (loop, state_status, rk4_step, metrics glue: inlined)")
     print()
-    print("(c) this processor, C microbenchmark (cc " + mb["flags"] + "), cycles at the "
-          "measured clock:")
-    print(f"    scalar double: add latency {cyc['add']['latency']:.2f}, mul latency "
-          f"{cyc['mul']['latency']:.2f}, div latency {cyc['div']['latency']:.2f}; throughput "
-          f"add {1 / cyc['add']['throughput']:.2f}/cycle, mul {1 / cyc['mul']['throughput']:.2f}"
-          f"/cycle, div one per {cyc['div']['throughput']:.2f} cycles"
-          + (f", FMA {1 / cyc['fma']['throughput']:.2f}/cycle (= "
-             f"{2 / cyc['fma']['throughput']:.1f} flops/cycle)" if "fma" in cyc else ""))
-    print("    libm (glibc), cycles per call: throughput (independent calls) / latency (chained, "
-          "the chain's own mul+add removed)")
-    for name in ("sin", "sincos", "cos", "tan", "atan", "pow1.5", "pow0.5", "sqrt"):
+    assumed = cyc.get("assumed") or []
+    print(f"(c) this processor, C microbenchmark (cc {r['microbench_flags']}; scalar rates in "
+          f"inline assembly), cycles at {hz / 1e9:.2f} GHz"
+          + (f"; ASSUMED, not measured: {', '.join(assumed)}" if assumed else "") + ":")
+    print(f"    scalar double latency: add {cyc['add']['latency']:.2f}, mul "
+          f"{cyc['mul']['latency']:.2f}, div {cyc['div']['latency']:.1f}; throughput: add "
+          f"{1 / cyc['add']['throughput']:.2f}/cycle, mul {1 / cyc['mul']['throughput']:.2f}/cycle, "
+          f"FMA {1 / cyc['fma']['throughput']:.2f}/cycle (= "
+          f"{2 / cyc['fma']['throughput']:.1f} flops/cycle), div 1 per "
+          f"{cyc['div']['throughput']:.1f} cycles")
+    print("    glibc libm, cycles per call: throughput (independent calls) / latency (chained; "
+          "the chain's own mul+add taken off):")
+    notes = {"sin": "angles within 0.3 rad", "sin_large": "arguments w t up to 1350 rad",
+             "sincos": "angles within 0.3 rad",
+             "cos": "angles within 0.3 rad", "tan": "angles within 0.3 rad", "atan": "|x| < 2",
+             "pow1.5": "|s| in [0.001, 2]", "pow0.5": "|s| in [0.001, 2]",
+             "sqrt": "|s| in [0.001, 2]"}
+    for name in ("sin", "sin_large", "sincos", "cos", "tan", "atan", "pow1.5", "pow0.5",
+                 "sqrt"):
         if name in cyc:
-            print(f"      {name:7s} {cyc[name]['throughput']:6.1f} / {cyc[name]['latency_net']:6.1f}"
-                  + ("   (args w t up to 1350 rad, as the disturbances)" if name == "sin" else ""))
+            used = c["libm_calls"].get(name.replace("1.5", "").replace("0.5", ""), 0) or (
+                name == "sqrt" and c["sqrt"])
+            note = notes[name] + ("" if used else "; not called in this run")
+            print(f"      {name:7s} {cyc[name]['throughput']:6.1f} / "
+                  f"{cyc[name]['latency_net']:6.1f}   {note}")
     print()
     w0, w1 = r["wall_metrics_only"], r["wall_recording"]
-    print(f"measured: core.run, metrics only: {w0['ns_per_step']:.1f} ns per step (median of "
-          f"{w0['steps'] and len([0])} x {r['wall_metrics_only']['steps']} steps, best "
-          f"{w0['ns_per_step_min']:.1f}) = {r['measured_cycles_per_step']:.0f} cycles per step"
-          + (f", IPC {r['ipc']:.2f}" if "ipc" in r else ""))
-    print(f"          (recording every step: {w1['ns_per_step']:.1f} ns per step)")
+    print(f"measured: core.run(c, 0), metrics only: {w0['ns_per_step']:.1f} ns per step (median "
+          f"of {w0['repeats']} runs of {w0['steps']} steps) = "
+          f"{r['measured_cycles_per_step']:.0f} cycles per step; best run "
+          f"{w0['ns_per_step_min']:.1f} ns = {r['best_run_cycles_per_step']:.0f} cycles"
+          + (f"; IPC {r['ipc']:.2f} (callgrind instructions / these cycles)" if "ipc" in r
+             else ""))
+    print(f"          core.run(c, 1), recording every step: {w1['ns_per_step']:.1f} ns per step")
     print()
-    tb = fl["throughput_bound"]
+    tb, cp = fl["throughput_bound"], fl["critical_path"]
     libm_parts = ", ".join(f"{k} {v:.0f}" for k, v in sorted(tb["libm"].items(),
                                                               key=lambda kv: -kv[1]))
-    print("(d) floor, cycles per plant step, for the operations counted in (a):")
-    print(f"    throughput bound: {c['add'] + c['mul']} add+mul / "
-          f"{fl['scalar_fp_ops_per_cycle']:.2f} per cycle = {tb['arith']:.0f}; {c['div']} div = "
-          f"{tb['div']:.0f}; sqrt {tb['sqrt']:.0f}; libm {sum(tb['libm'].values()):.0f} "
-          f"({libm_parts}); total {tb['total']:.0f}")
-    print(f"    critical path (loop-carried chain, estimate): {fl['critical_path']:.0f}")
-    print(f"    floor = max = {fl['floor']:.0f} cycles = {fl['floor'] / hz * 1e9:.1f} ns per step "
-          f"= {hz / fl['floor'] / 1e6:.2f} M steps/s")
+    print("(d) the floor, cycles per plant step, for the operations counted in (a):")
+    print(f"    throughput bound = {c['add'] + c['mul']:.0f} add+mul / "
+          f"{fl['scalar_fp_ops_per_cycle']:.2f} per cycle ({tb['arith']:.0f}) + {c['div']:.0f} "
+          f"div ({tb['div']:.0f}) + {c['sqrt']:.0f} sqrt ({tb['sqrt']:.0f}) + libm "
+          f"({libm_parts}) = {tb['total']:.0f}")
+    parts = ", ".join(f"{k} {CRITICAL_PATH[k]} = {v:.0f}" for k, v in cp["parts"].items())
+    print(f"    critical path (loop-carried chain, an estimate): {parts}; total {cp['total']:.0f}")
+    if "ipc" in r and "Golden" in (cpu.get("core_guess") or ""):
+        print(f"    (for the code as compiled, not the operations: {cg['instructions_per_step']:,.0f} "
+              f"instructions at the 6 per cycle a Golden Cove core renames (assumed) = "
+              f"{cg['instructions_per_step'] / 6:.0f} cycles)")
+    print(f"    floor = the larger = {fl['floor']:.0f} cycles = {fl['floor'] / hz * 1e9:.1f} ns "
+          f"per step = {hz / fl['floor'] / 1e6:.2f} M steps/s")
     im = fl["issue_model"]
-    print(f"    (the issue's yardstick: {c['flops']} flops / "
+    print(f"    (yardstick of the issue: {c['flops']:.0f} flops / "
           f"{fl['peak_scalar_flops_per_cycle_fma']:.1f} flops/cycle = "
-          f"{im['flops_at_fma_peak']:.0f} + libm calls at their latency "
-          f"{sum(im['libm_at_latency'].values()):.0f} = {im['total']:.0f} cycles)")
-    print(f"fraction of the floor reached: {fl['floor']:.0f} / {r['measured_cycles_per_step']:.0f}"
-          f" = {r['fraction_of_floor_reached']:.2f}  (yardstick: "
-          f"{im['total'] / r['measured_cycles_per_step']:.2f})")
-    print("caveats: a VM with a shared host, so the clock and the timings move by several per "
-          "cent between runs; the floor is for these operations as written (fewer operations, "
-          "e.g. sinusoids by recurrence, would lower it); libm costs depend on the arguments.")
+          f"{im['flops_at_fma_peak']:.0f} + libm calls at full latency "
+          f"{sum(im['libm_at_latency'].values()):.0f} = {im['total']:.0f} cycles: not a lower "
+          "bound, it serialises the calls and fuses every op)")
+    print(f"fraction of the floor reached: floor {fl['floor']:.0f} / measured "
+          f"{r['measured_cycles_per_step']:.0f} cycles = {r['fraction_of_floor_reached']:.2f} "
+          f"(best run: {r['fraction_of_floor_reached_best_run']:.2f}; yardstick: "
+          f"{im['total']:.0f} / {r['measured_cycles_per_step']:.0f} = "
+          f"{r['issue_model_fraction']:.2f})")
+    print("caveats: a 2-vCPU VM on a shared host: clock and timings move by several per cent "
+          "between runs (and more when the other vCPU is busy); the floor is for these "
+          "operations as written, so removing operations lowers it; libm costs depend on the "
+          "arguments; the critical path is counted by hand.")
 
 
 if __name__ == "__main__":

@@ -185,6 +185,9 @@ typedef struct {
     int initialised;
     qs_real theta_filter[2];   /* filtered pitch command and its rate */
     qs_real phi_filter[2];     /* filtered roll command and its rate */
+    qs_real filter_decay;      /* exp(-omega dt) of the command filter, for: */
+    qs_real filter_omega;      /*   this omega (rad/s) */
+    qs_real filter_dt;         /*   and this dt (s) */
 } qs_controller_memory;
 
 /* The sampled-data simulation. */

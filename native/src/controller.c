@@ -8,18 +8,18 @@ void qs_controller_reset(qs_controller_memory *memory)
     memory->initialised = 0;
     memory->theta_filter[0] = memory->theta_filter[1] = 0;
     memory->phi_filter[0] = memory->phi_filter[1] = 0;
+    memory->filter_decay = memory->filter_omega = memory->filter_dt = 0;
 }
 
 /* Critically damped command filter c_ddot = w^2 (command - c) - 2 w c_dot: gives the inner loop
  * the command, its rate and its acceleration, then advances exactly over dt with the command
  * held (with d = c - command: d(t) = (d0 + (d0_dot + w d0) t) exp(-w t)). */
 static void command_filter(qs_real filter[2], qs_real command, qs_real omega, qs_real dt,
-                           qs_real out[3])
+                           qs_real decay, qs_real out[3])
 {
     const qs_real d0 = filter[0] - command;
     const qs_real v0 = filter[1];
     const qs_real b = v0 + omega * d0;
-    const qs_real decay = QS_EXP(-omega * dt);
     out[0] = filter[0];
     out[1] = filter[1];
     out[2] = -omega * omega * d0 - 2 * omega * v0;
@@ -66,9 +66,15 @@ static qs_real ntsmc_channel(const qs_controller_params *p, qs_controller_memory
     angle_d = accel_d / (sign * g);
 
     if (p->ntsmc.command_filter_omega > 0) {
+        const qs_real omega = p->ntsmc.command_filter_omega;
         if (!memory->initialised)
             filter[0] = angle_d;
-        command_filter(filter, angle_d, p->ntsmc.command_filter_omega, dt, command);
+        if (memory->filter_omega != omega || memory->filter_dt != dt) {
+            memory->filter_decay = QS_EXP(-omega * dt);
+            memory->filter_omega = omega;
+            memory->filter_dt = dt;
+        }
+        command_filter(filter, angle_d, omega, dt, memory->filter_decay, command);
     } else {
         command[0] = angle_d;
         command[1] = command[2] = 0;

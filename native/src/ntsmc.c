@@ -10,9 +10,25 @@ qs_real qs_ntsmc_virtual_input(const qs_ntsmc_loop *loop, qs_real e, qs_real e_d
                                qs_real l_g, qs_real boundary_layer, qs_real *surface)
 {
     const qs_real ratio = loop->p / loop->q;
-    const qs_real s = e + qs_sig(e_dot, ratio) / loop->beta;
-    const qs_real sw = boundary_layer > 0 ? qs_sat(s / boundary_layer) : qs_sgn(s);
+    const qs_real magnitude = QS_FABS(e_dot);
+    qs_real power, complement, s, sw;
+    if (QS_FABS(ratio - QS_R(5.0) / 3) < QS_R(1e-12)) { /* one cbrt for both powers */
+        const qs_real c = QS_CBRT(magnitude);
+        power = magnitude * c * c;
+        complement = c;
+    } else {
+        power = qs_pow_nonneg(magnitude, ratio);
+        complement = qs_pow_nonneg(magnitude, 2 - ratio);
+    }
+    if (e_dot == 0)
+        power = complement = 0;
+    else if (e_dot < 0) {
+        power = -power;
+        complement = -complement;
+    }
+    s = e + power / loop->beta;
+    sw = boundary_layer > 0 ? qs_sat(s / boundary_layer) : qs_sgn(s);
     if (surface)
         *surface = s;
-    return loop->beta * (loop->q / loop->p) * qs_sig(e_dot, 2 - ratio) + (l_g + loop->eta) * sw;
+    return loop->beta * (loop->q / loop->p) * complement + (l_g + loop->eta) * sw;
 }

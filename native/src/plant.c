@@ -2,15 +2,11 @@
 #include "internal.h"
 
 /* Drag acceleration from the air-relative velocity v_a = v - W (dryden.md): linear rotor drag
- * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis
- * b3 = (-sin th, cos th sin ph, cos th cos ph) of eq. (1): R D R^T = d_xy I + (d_z - d_xy) b3 b3^T;
- * plus quadratic body drag -rho C_D A |v_a| v_a / (2 m). */
-void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real wind[3],
-                   qs_real accel[3])
+ * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis b3:
+ * R D R^T = d_xy I + (d_z - d_xy) b3 b3^T; plus quadratic body drag -rho C_D A |v_a| v_a / (2 m). */
+static void drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real b3[3],
+                       const qs_real wind[3], qs_real accel[3])
 {
-    const qs_real ct = QS_COS(state[QS_THETA]);
-    const qs_real b3[3] = {-QS_SIN(state[QS_THETA]), ct * QS_SIN(state[QS_PHI]),
-                           ct * QS_COS(state[QS_PHI])};
     qs_real va[3], along = 0, speed2 = 0, quadratic;
     int i;
     for (i = 0; i < 3; ++i) {
@@ -24,29 +20,44 @@ void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const 
                      + quadratic * va[i]) / plant->m;
 }
 
+/* The rotor axis of eq. (1): b3 = (-sin th, cos th sin ph, cos th cos ph). */
+static void rotor_axis(qs_real theta, qs_real phi, qs_real b3[3])
+{
+    const qs_real ct = QS_COS(theta);
+    b3[0] = -QS_SIN(theta);
+    b3[1] = ct * QS_SIN(phi);
+    b3[2] = ct * QS_COS(phi);
+}
+
+void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real wind[3],
+                   qs_real accel[3])
+{
+    qs_real b3[3];
+    rotor_axis(state[QS_THETA], state[QS_PHI], b3);
+    drag_accel(plant, state, b3, wind, accel);
+}
+
 /* eq. (1), mass placed as in Lozano (2010):
  *   m x_ddot = -u sin(theta),  m y_ddot = u cos(theta) sin(phi),
  *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
- * plus the disturbances Gamma (accelerations) of every channel and the drag of the wind W. */
+ * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
+ * and the drag of the wind W. */
 void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
                          const qs_real input[4], const qs_real accel_disturbance[6],
                          const qs_real wind[3], qs_real state_dot[12])
 {
-    const qs_real theta = state[QS_THETA];
-    const qs_real phi = state[QS_PHI];
     const qs_real thrust_accel = input[QS_U] / plant->m;
-    qs_real drag[3] = {0, 0, 0};
+    qs_real b3[3], drag[3] = {0, 0, 0};
     int i;
 
+    rotor_axis(state[QS_THETA], state[QS_PHI], b3);
     if (plant->d_xy != 0 || plant->d_z != 0 || plant->cd_area != 0)
-        qs_drag_accel(plant, state, wind, drag);
+        drag_accel(plant, state, b3, wind, drag);
     for (i = 0; i < 6; ++i)
         state_dot[i] = state[i + 6];
-    state_dot[QS_X_DOT] = -thrust_accel * QS_SIN(theta) + accel_disturbance[0] + drag[0];
-    state_dot[QS_Y_DOT] = thrust_accel * QS_COS(theta) * QS_SIN(phi) + accel_disturbance[1]
-                          + drag[1];
-    state_dot[QS_Z_DOT] = thrust_accel * QS_COS(theta) * QS_COS(phi) - plant->g
-                          + accel_disturbance[2] + drag[2];
+    for (i = 0; i < 3; ++i)
+        state_dot[QS_X_DOT + i] = thrust_accel * b3[i] + accel_disturbance[i] + drag[i];
+    state_dot[QS_Z_DOT] -= plant->g;
     state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + accel_disturbance[3];
     state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + accel_disturbance[4];
     state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + accel_disturbance[5];
