@@ -293,7 +293,7 @@ static double clock_hz(void)
  * chains. Elsewhere nothing is printed and the Python side uses textbook values, saying so. */
 #if defined(__x86_64__) && defined(__GNUC__)
 #define R4(s) s s s s
-#define R25(s) R4(R4(s)) R4(R4(s)) s
+#define R25(s) R4(R4(s)) R4(s) R4(s) s
 #define CHAIN 200000L
 #define TIME_ASM(label, per_iter, BODY) do {                                         \
     double best = 1e30;                                                              \
