@@ -1,7 +1,7 @@
 """quadsmc against RotorPy, side by side in one process (issue: "At least 1,000 times RotorPy's
 steps per second, measured side by side"). Prints figures; asserts nothing; not part of the tests.
 
-    pip install rotorpy            # the optional comparison; without it this script says so, exits 0
+    pip install rotorpy     # the optional comparison; without it this script says so, exits 0
     python benchmarks/bench_rotorpy.py [--json] [--duration S] [--repeats N]
 
 The two flights, made as alike as the two simulators allow:

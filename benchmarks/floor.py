@@ -1,6 +1,6 @@
 """The floor of quadsmc's paper run: operations per plant step counted from the code, against what
 this processor can do, and the fraction of it reached. Prints figures; asserts nothing; not part
-of the tests. Takes about a minute (valgrind is the slow part).
+of the tests. Takes about 10 s (valgrind is the slow part).
 
     python benchmarks/floor.py [--json] [--no-callgrind] [--repeats N]
 
@@ -14,9 +14,10 @@ What it does, and the assumptions (each also printed):
       so record writing is not counted. Counted as flops: +, -, *, / and sqrt of doubles. Not
       counted: negation and fabs (sign-bit operations), comparisons, int-to-double conversions,
       loads/stores/copies, and the integer `i % substeps` (an integer division per step, noted).
-      Transcendental calls are counted as the compiled code makes them: the source of
-      qs_plant_derivative calls sin/cos 5 times, GCC merges them into 2 sincos (one per angle),
-      which is what callgrind sees; the script checks the table against callgrind's call counts.
+      Transcendental calls are counted as the compiled code makes them: where the source calls
+      sin and cos of the same angle (plant.c: rotor_axis, ftsmc.c), GCC makes one sincos, which
+      is what callgrind sees; the script checks the table against callgrind's call counts, and
+      warns when a source file has changed since the table was counted (COUNTED_FROM).
   (b) callgrind (valgrind): instructions executed inside qs_simulate for a 10 s and a 30 s flight
       in one Python process, differenced, divided by the 20,000 extra steps: the per-step cost
       with the set-up removed. Also the instructions per libm call and per function.
@@ -40,7 +41,8 @@ What it does, and the assumptions (each also printed):
                            flops / 4 (peak scalar flops/cycle with 2 FMA units) + libm calls x
                            their latency, which is no lower bound (it charges every call its
                            full latency) but a common yardstick.
-      Measured cycles per step = median wall time of core.run(c, 0) / 30,000 x the measured clock.
+      Measured cycles per step = median wall time of core.run(c, 0) / 30,000 x the measured
+      clock (the best run is shown too).
       Fraction reached = floor / measured: 1.0 would be running at the floor.
 """
 from __future__ import annotations
@@ -126,9 +128,9 @@ OPS = {
     "disturbance resync": dict(where="plant.c: stepper_sync", per_step=6 / 1024, add=1, mul=2,
                                libm={"sincos": 1}, note="6 channels once per 1024 steps"),
     # sim.c: rk4_step -- wind is inactive (ws->active = 0): qs_wind_eval is skipped.
-    # plant.c: qs_plant_derivative, 4 RK4 stages: u/m [1 div]; x_ddot [1 mul 2 add];
-    # y_ddot [2 mul 2 add]; z_ddot [2 mul 3 add]; 3 angular [3 add]. The source calls
-    # sin(theta), cos(theta) twice, sin(phi), cos(phi); GCC makes 2 sincos.
+    # plant.c: qs_plant_derivative + rotor_axis, 4 RK4 stages: u/m [1 div]; b3 = (-sin th,
+    # cos th sin ph, cos th cos ph) [2 mul, sin/cos of theta and phi: GCC makes 2 sincos];
+    # v_dot = (u/m) b3 + Gamma + drag [3 mul 6 add]; - g [1 add]; 3 angular [3 add].
     "plant derivative": dict(where="plant.c: qs_plant_derivative", per_step=4, add=10, mul=5,
                              div=1, libm={"sincos": 2},
                              note="drag skipped (d_xy = d_z = cd_area = 0)"),
@@ -716,7 +718,8 @@ def report(r: dict) -> None:
           "and step % 1024 of every step")
     if r["sources_changed_since_count"]:
         print("    WARNING: changed since this table was counted: "
-              + ", ".join(r["sources_changed_since_count"]) + " -- the table may be stale there")
+              + ", ".join(r["sources_changed_since_count"]) + " -- the table may be stale there "
+              "(callgrind's call counts in (b) check it against the extension as built)")
     print()
     if cg.get("skipped"):
         print("(b) callgrind: skipped (--no-callgrind)")
@@ -754,7 +757,8 @@ def report(r: dict) -> None:
           + (f"; ASSUMED, not measured: {', '.join(assumed)}" if assumed else "") + ":")
     print(f"    scalar double latency: add {cyc['add']['latency']:.2f}, mul "
           f"{cyc['mul']['latency']:.2f}, div {cyc['div']['latency']:.1f}; throughput: add "
-          f"{1 / cyc['add']['throughput']:.2f}/cycle, mul {1 / cyc['mul']['throughput']:.2f}/cycle, "
+          f"{1 / cyc['add']['throughput']:.2f}/cycle, mul "
+          f"{1 / cyc['mul']['throughput']:.2f}/cycle, "
           f"FMA {1 / cyc['fma']['throughput']:.2f}/cycle (= "
           f"{2 / cyc['fma']['throughput']:.1f} flops/cycle), div 1 per "
           f"{cyc['div']['throughput']:.1f} cycles")
@@ -794,7 +798,8 @@ def report(r: dict) -> None:
     parts = ", ".join(f"{k} {CRITICAL_PATH[k]} = {v:.0f}" for k, v in cp["parts"].items())
     print(f"    critical path (loop-carried chain, an estimate): {parts}; total {cp['total']:.0f}")
     if "ipc" in r and "Golden" in (cpu.get("core_guess") or ""):
-        print(f"    (for the code as compiled, not the operations: {cg['instructions_per_step']:,.0f} "
+        print("    (for the code as compiled, not the operations: "
+              f"{cg['instructions_per_step']:,.0f} "
               f"instructions at the 6 per cycle a Golden Cove core renames (assumed) = "
               f"{cg['instructions_per_step'] / 6:.0f} cycles)")
     print(f"    floor = the larger = {fl['floor']:.0f} cycles = {fl['floor'] / hz * 1e9:.1f} ns "

@@ -209,6 +209,8 @@ typedef struct {
     int airspeed_fixed;        /* 1: the frozen-field airspeed is `airspeed`; 0: max(|v - W_mean|, v_min) */
     qs_real airspeed;          /* m/s, when fixed */
     qs_real airspeed_tolerance;/* relative change of V that triggers new filter coefficients */
+    qs_real update_hz;         /* turbulence steps per second (exact discretisation, held between
+                                  steps); 0 = every plant step */
     qs_gust gust;
 } qs_wind_config;
 

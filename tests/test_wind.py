@@ -31,7 +31,7 @@ from conftest import run_cli
 from quadsmc import core, wind
 from quadsmc._core import ffi, lib
 from quadsmc.params import W20_BY_INTENSITY, Turbulence
-from quadsmc.scenario import load_scenario
+from quadsmc.scenario import ScenarioError, load_scenario
 from quadsmc.simulate import simulate
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -871,6 +871,7 @@ def test_simulation_turbulence_is_the_generator_series_rotated():
     heading, mean = 0.7, 2.0
     sc = load_scenario("paper-dryden", {"wind.turbulence.airspeed_rule": "fixed",
                                         "wind.turbulence.airspeed": 5.0,
+                                        "wind.turbulence.update_hz": 0.0,
                                         "wind.mean_speed": mean, "wind.mean_heading": heading,
                                         "sim.duration": 10.0})
     r = simulate(sc, "ftsmc")
@@ -891,3 +892,18 @@ def test_cli_gust_longer_than_run_exits_2(tmp_path):
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
     assert "wind.gust.duration" in _one_line(proc.stderr)
     assert not (tmp_path / "D" / "timeseries.csv").exists()
+
+
+def test_turbulence_update_rate_holds_the_generator_series():
+    """wind.turbulence.update_hz = 100 on a 1 kHz plant: the recorded wind is the stand-alone
+    generator's series at dt = 10 ms, each sample held for 10 plant steps."""
+    sc = load_scenario("paper-dryden", {"wind.turbulence.airspeed_rule": "fixed",
+                                        "wind.turbulence.airspeed": 5.0,
+                                        "wind.turbulence.update_hz": 100.0,
+                                        "sim.duration": 5.0})
+    r = simulate(sc, "ftsmc")
+    series = wind.generate(sc.wind.turbulence, 5.0, 0.01, sc.sim.duration, seed=sc.sim.seed)
+    held = np.repeat(series.samples[0, :, 2], 10)[:len(r.t)]
+    np.testing.assert_array_equal(r.column("wind_z"), held)
+    with pytest.raises(ScenarioError, match="wind.turbulence.update_hz"):
+        load_scenario("paper-dryden", {"wind.turbulence.update_hz": 5000.0})

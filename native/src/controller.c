@@ -102,11 +102,14 @@ static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real
     qs_real gamma[3][6];
     int order;
 
-    for (order = 0; order < 3; ++order) {
-        if (f->disturbance_model == QS_DISTURBANCE_UNKNOWN)
-            memset(gamma[order], 0, sizeof gamma[order]);
-        else
+    if (f->disturbance_model == QS_DISTURBANCE_UNKNOWN) {
+        in->gamma[0] = in->gamma[1] = in->gamma[2] = in->gamma_angle = 0;
+    } else {
+        for (order = 0; order < 3; ++order) {
             qs_sinusoids_eval(&p->disturbance, t, order, gamma[order]);
+            in->gamma[order] = gamma[order][axis];
+        }
+        in->gamma_angle = gamma[0][angle_index];
     }
     in->position = meas[axis];
     in->velocity = meas[axis + 6];
@@ -117,9 +120,6 @@ static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real
     in->g_plus_r = p->plant.g + r[0];
     in->r_dot = r[1];
     in->r_ddot = r[2];
-    for (order = 0; order < 3; ++order)
-        in->gamma[order] = gamma[order][axis];
-    in->gamma_angle = gamma[0][angle_index];
     in->other_angle = meas[QS_PHI];
 }
 

@@ -14,7 +14,8 @@ static void drag_accel(const qs_plant_params *plant, const qs_real state[12], co
         along += b3[i] * va[i];
         speed2 += va[i] * va[i];
     }
-    quadratic = QS_R(0.5) * plant->air_density * plant->cd_area * QS_SQRT(speed2);
+    quadratic = plant->cd_area != 0
+                ? QS_R(0.5) * plant->air_density * plant->cd_area * QS_SQRT(speed2) : 0;
     for (i = 0; i < 3; ++i)
         accel[i] = -(plant->d_xy * va[i] + (plant->d_z - plant->d_xy) * along * b3[i]
                      + quadratic * va[i]) / plant->m;
@@ -46,18 +47,21 @@ void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
                          const qs_real input[4], const qs_real accel_disturbance[6],
                          const qs_real wind[3], qs_real state_dot[12])
 {
+    const qs_real st = QS_SIN(state[QS_THETA]), ct = QS_COS(state[QS_THETA]);
+    const qs_real sp = QS_SIN(state[QS_PHI]), cp = QS_COS(state[QS_PHI]);
     const qs_real thrust_accel = input[QS_U] / plant->m;
-    qs_real b3[3], drag[3] = {0, 0, 0};
+    qs_real drag[3] = {0, 0, 0};
     int i;
 
-    rotor_axis(state[QS_THETA], state[QS_PHI], b3);
-    if (plant->d_xy != 0 || plant->d_z != 0 || plant->cd_area != 0)
+    if (plant->d_xy != 0 || plant->d_z != 0 || plant->cd_area != 0) {
+        const qs_real b3[3] = {-st, ct * sp, ct * cp};
         drag_accel(plant, state, b3, wind, drag);
+    }
     for (i = 0; i < 6; ++i)
         state_dot[i] = state[i + 6];
-    for (i = 0; i < 3; ++i)
-        state_dot[QS_X_DOT + i] = thrust_accel * b3[i] + accel_disturbance[i] + drag[i];
-    state_dot[QS_Z_DOT] -= plant->g;
+    state_dot[QS_X_DOT] = -thrust_accel * st + accel_disturbance[0] + drag[0];
+    state_dot[QS_Y_DOT] = thrust_accel * ct * sp + accel_disturbance[1] + drag[1];
+    state_dot[QS_Z_DOT] = thrust_accel * ct * cp - plant->g + accel_disturbance[2] + drag[2];
     state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + accel_disturbance[3];
     state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + accel_disturbance[4];
     state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + accel_disturbance[5];

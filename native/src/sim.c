@@ -165,7 +165,7 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     noise_state noise;
     qs_real x[12], meas[12], input[4] = {0, 0, 0, 0}, diag[12] = {0}, w_now[3];
     qs_real h, control_dt;
-    size_t steps, i, n_records = 0;
+    size_t steps, i, n_records = 0, wind_every;
     int status = QS_OK, j;
 
     summary->n_records = summary->n_steps = 0;
@@ -186,6 +186,9 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
     qs_controller_reset(&memory);
     metrics_init(&metrics, sc);
     qs_wind_init(&wind, &sc->wind, sc->seed, x);
+    wind_every = sc->wind.update_hz > 0 ? (size_t)(1 / (h * sc->wind.update_hz) + QS_R(0.5)) : 1;
+    if (wind_every < 1)
+        wind_every = 1;
     qs_sinusoid_stepper_init(&stepper, &sc->disturbance, h);
     noise_init(&noise, &sc->noise, sc->seed);
 
@@ -216,7 +219,8 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
         if (i == steps)
             break;
         rk4_step(sc, &stepper, &wind, t, h, x, input);
-        qs_wind_step(&wind, &sc->wind, x, h);
+        if ((i + 1) % wind_every == 0)
+            qs_wind_step(&wind, &sc->wind, x, (qs_real)wind_every * h);
         summary->n_steps += 1;
     }
     metrics_finish(&metrics, &summary->metrics);

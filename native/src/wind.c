@@ -68,10 +68,10 @@ void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, con
  * so the variance stays sigma^2 whatever the airspeed does. */
 void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt)
 {
-    qs_real out[6];
-    const qs_real v = qs_wind_airspeed(w, state);
+    qs_real out[6], v;
     if (!w->turbulence)
         return;
+    v = qs_wind_airspeed(w, state);
     if (QS_FABS(v - ws->airspeed_used) > w->airspeed_tolerance * ws->airspeed_used)
         ws->airspeed_used = v;
     qs_dryden_step(&ws->dryden, &w->dryden, ws->airspeed_used, dt, out);

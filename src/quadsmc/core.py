@@ -98,6 +98,7 @@ def _fill_wind(c, w: Wind) -> None:
     c.airspeed_fixed = int(t.airspeed_rule == "fixed")
     c.airspeed = t.airspeed
     c.airspeed_tolerance = t.airspeed_tolerance
+    c.update_hz = t.update_hz
     g = w.gust
     c.gust.t_start, c.gust.duration = g.t_start, g.duration
     c.gust.amplitude = [g.amplitude_x, g.amplitude_y, g.amplitude_z]

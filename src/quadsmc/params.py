@@ -230,6 +230,9 @@ class Turbulence:
     v_min: float = positive(1.0, "m/s", "airspeed floor of the relative rule")
     airspeed_tolerance: float = param(0.01, "", "relative airspeed change that refreshes the "
                                       "filter coefficients", low=0.0, high=0.5)
+    update_hz: float = param(0.0, "Hz", "turbulence steps per second in a flight (exact "
+                             "discretisation, held between steps); 0 = every plant step",
+                             low=0.0, high=1e6)
     rates: bool = flag(False, "also generate the gust rates p, q, r (recorded, not applied)")
     span: float = positive(0.5, "m", "rotor tip-to-tip span b of the gust-rate filters")
 

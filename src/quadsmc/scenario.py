@@ -143,6 +143,10 @@ def _check_cross_fields(sc: Scenario) -> None:
     if steps > Sim.MAX_STEPS:
         raise ScenarioError(f"sim.duration * sim.control_rate_hz * sim.substeps = {steps:.3g}: "
                             f"must be <= {Sim.MAX_STEPS:.0e} plant steps")
+    plant_hz = sc.sim.control_rate_hz * sc.sim.substeps
+    if sc.wind.turbulence.update_hz > plant_hz:
+        raise ScenarioError(f"wind.turbulence.update_hz = {sc.wind.turbulence.update_hz!r}: "
+                            f"must not exceed the plant rate {plant_hz:g} Hz")
     gust = sc.wind.gust
     if gust.duration > 0 and gust.t_start + gust.duration > sc.sim.duration:
         raise ScenarioError(f"wind.gust.duration = {gust.duration!r}: the gust (from t_start = "
