@@ -91,10 +91,10 @@ OPS = {
                     note="s = psi_dot + b (psi - psi_d); -b psi_dot - k sgn(s)"),
     # controller.c: qs_controller_update -- the g + r <= 0 domain test.
     "thrust domain test": dict(where="controller.c: qs_controller_update", per_step=1, add=1),
-    # controller.c: ftsmc_inputs -- per channel: g + r[0]; with disturbance "unknown" the three
-    # Gamma arrays are memset to 0 (no sinusoid evaluated).
+    # controller.c: ftsmc_inputs -- per channel: g + r[0]; with disturbance "unknown" the four
+    # Gamma inputs are set to 0 (no sinusoid evaluated).
     "FTSMC inputs": dict(where="controller.c: ftsmc_inputs", per_step=2, add=1,
-                         note="memset of 3 x 6 doubles, copies"),
+                         note="copies"),
     # ftsmc.c: qs_ftsmc_channel_update -- eqs. (10)-(28), (16), per channel (y/roll, x/pitch):
     #   cos(a), sin(a) (GCC: one sincos), tan = sin/cos [1 div], sec2 = 1/(c c) [1 mul 1 div];
     #   accel [2 mul]; jerk [4 mul 1 add]; snap_free [10 mul 2 add]; b [2 mul];
@@ -139,26 +139,19 @@ OPS = {
     "RK4 stage constant": dict(where="sim.c: rk4_step", per_step=1, mul=1, note="0.5 h"),
     # sim.c: rk4_step -- x += h/6 (k1 + 2 k2 + 2 k3 + k4): h/6 once, then 3 mul 4 add each.
     "RK4 combine": dict(where="sim.c: rk4_step", per_step=1, add=48, mul=36, div=1),
-    # wind.c: qs_wind_step -> qs_wind_airspeed -> qs_wind_mean: called every step although the
-    # turbulence is off; the early return comes after the airspeed is computed:
-    # mean = speed (cos, sin)(heading) [2 mul, sin, cos]; |v - mean| [3 add 3 mul 3 add, sqrt].
-    "wind step (unused airspeed)": dict(where="wind.c: qs_wind_step, qs_wind_airspeed, "
-                                              "qs_wind_mean",
-                                        per_step=1, add=6, mul=5, sqrt=1,
-                                        libm={"sin": 1, "cos": 1},
-                                        note="wasted: turbulence is off in this run"),
+    # wind.c: qs_wind_step returns at once when the turbulence is off (no operation counted).
 }
 
 # The sources OPS was counted from (sha256, first 12 hex digits). The script says which have
 # changed since, as the table must then be counted again for them.
 COUNTED_FROM = {
-    "native/src/sim.c": "804e5101031b",
-    "native/src/plant.c": "7d11f4edc899",
-    "native/src/controller.c": "872645b7096b",
+    "native/src/sim.c": "b335c78b8bc8",
+    "native/src/plant.c": "cd2d02a07e0a",
+    "native/src/controller.c": "237e2b51a69b",
     "native/src/ftsmc.c": "9f2eacd9b026",
     "native/src/altitude.c": "7ff322647638",
     "native/src/metrics.c": "0dde25a6af2a",
-    "native/src/wind.c": "aee419a7ba53",
+    "native/src/wind.c": "9fcd5b62dd10",
     "native/src/internal.h": "02887c330501",
     "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
 }
