@@ -13,19 +13,7 @@ import sys
 import tempfile
 import time
 
-import quadsmc
-from quadsmc import core
-
-
-def time_core(controller: str, record_every: int, repeats: int = 20) -> float:
-    """Median wall time of qs_simulate for the paper scenario, in ms."""
-    c = core.to_c(quadsmc.load_scenario("paper"), controller)
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        core.run(c, record_every)
-        samples.append(time.perf_counter() - start)
-    return 1e3 * statistics.median(samples)
+from quadsmc.bench import single_run
 
 
 def time_reproduce(repeats: int = 3) -> float:
@@ -40,14 +28,13 @@ def time_reproduce(repeats: int = 3) -> float:
 
 
 def main() -> None:
-    steps = 30_000
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}")
     for controller in ("ftsmc", "ntsmc"):
         for record_every, label in ((1, "recording every step"), (0, "metrics only")):
-            ms = time_core(controller, record_every)
-            print(f"core, {controller}, 30 s at 1 kHz, {label}: {ms:.2f} ms "
-                  f"({steps / ms / 1e3:.2f} M plant steps/s)")
+            run = single_run(20, controller, record_every)
+            print(f"core, {controller}, 30 s at 1 kHz, {label}: {1e3 * run['seconds']:.2f} ms "
+                  f"({run['steps_per_s'] / 1e6:.2f} M plant steps/s)")
     print(f"quadsmc reproduce end to end (figures and report included): {time_reproduce():.2f} s")
 
 

@@ -29,14 +29,12 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import sys
 import time
 
 import numpy as np
 
 import quadsmc
-from quadsmc import core
 
 SET_POINT = (6.0, 6.0, 4.0)         # x_d, y_d, z_d of the paper scenario
 INITIAL_POSITION = (1.0, 1.0, 0.1)  # the paper's x0, y0, z0
@@ -47,17 +45,10 @@ RATE_HZ = 1000.0
 
 def time_quadsmc(repeats: int) -> dict:
     """Median wall time of the paper FTSMC run (30 s at 1 kHz, every step recorded)."""
-    c = core.to_c(quadsmc.load_scenario("paper"), "ftsmc")
-    core.run(c, 1)  # warm-up: page in the code and the record buffer allocator
-    samples, steps = [], 0
-    for _ in range(repeats):
-        start = time.perf_counter()
-        _, summary = core.run(c, 1)
-        samples.append(time.perf_counter() - start)
-        steps = summary.n_steps
-    wall = statistics.median(samples)
-    return {"steps": int(steps), "wall_s": wall, "wall_s_min": min(samples),
-            "wall_s_max": max(samples), "repeats": repeats, "steps_per_s": steps / wall}
+    from quadsmc.bench import single_run
+    r = single_run(repeats)
+    return {"steps": r["steps"], "wall_s": r["seconds"], "wall_s_min": r["seconds_min"],
+            "wall_s_max": r["seconds_max"], "repeats": repeats, "steps_per_s": r["steps_per_s"]}
 
 
 def rotorpy_environment(rotorpy_modules):

@@ -9,7 +9,7 @@ import pytest
 
 import quadsmc
 from quadsmc import Scenario, ScenarioError, load_scenario, preset_names
-from quadsmc.params import Disturbances, Ntsmc
+from quadsmc.params import Disturbances
 from quadsmc.scenario import parse_overrides, scenario_to_toml
 
 from conftest import write_toml

@@ -29,19 +29,23 @@ def machine() -> Dict[str, Any]:
             "quadsmc": __version__}
 
 
-def single_run(repeats: int = 20) -> Dict[str, Any]:
-    """One paper run (FTSMC, 30 s at 1 kHz), every step recorded: median of `repeats`."""
-    c = core.to_c(load_scenario("paper"), "ftsmc")
+def single_run(repeats: int = 20, controller: str = "ftsmc",
+               record_every: int = 1) -> Dict[str, Any]:
+    """One paper run (30 s at 1 kHz; every step recorded unless record_every = 0): median, min
+    and max of `repeats` after a warm-up run."""
+    c = core.to_c(load_scenario("paper"), controller)
+    core.run(c, record_every)  # warm-up: page in the code and the record buffer
     times = []
     steps = 0
     for _ in range(repeats):
         start = time.perf_counter()
-        _, summary = core.run(c, 1)
+        _, summary = core.run(c, record_every)
         times.append(time.perf_counter() - start)
         steps = summary.n_steps
     median = statistics.median(times)
-    return {"scenario": "paper", "controller": "ftsmc", "steps": steps, "seconds": median,
-            "steps_per_s": steps / median}
+    return {"scenario": "paper", "controller": controller, "record_every": record_every,
+            "steps": int(steps), "repeats": repeats, "seconds": median,
+            "seconds_min": min(times), "seconds_max": max(times), "steps_per_s": steps / median}
 
 
 def batch(runs: int, threads: int, scenario: str = "paper") -> Dict[str, Any]:

@@ -28,22 +28,21 @@ def _s(v: Optional[float]) -> str:
 def comparison_table(cases: Dict[str, Dict[str, Result]]) -> str:
     """Every metric, one column per (scenario, controller)."""
     columns = [(case, c) for case, results in cases.items() for c in results]
-    lines = ["| axis | metric | " + " | ".join(f"{case} {c.upper()}" for case, c in columns)
-             + " |", "|---|---|" + "---|" * len(columns)]
+    rows = []
     for axis in ("x", "y", "z", "psi"):
         for key, label in (("settling_time_2pct", "settling 2 % [s]"),
                            ("settling_time_5pct", "settling 5 % [s]"),
                            ("overshoot_pct", "overshoot [%]"), ("iae", "IAE"),
                            ("itae", "ITAE"), ("rmse", "RMSE"),
                            ("final_error", "final error")):
-            row = [_f(cases[case][c].metrics[axis][key]) for case, c in columns]
-            lines.append(f"| {axis} | {label} | " + " | ".join(row) + " |")
+            rows.append([axis, label] + [_f(cases[case][c].metrics[axis][key])
+                                         for case, c in columns])
     for control in ("u", "tau_theta", "tau_phi", "tau_psi"):
         for key, label in (("effort", "effort"), ("total_variation", "total variation"),
                            ("sign_changes_per_s", "sign changes per s")):
-            row = [_f(cases[case][c].metrics["controls"][control][key]) for case, c in columns]
-            lines.append(f"| {control} | {label} | " + " | ".join(row) + " |")
-    return "\n".join(lines)
+            rows.append([control, label] + [_f(cases[case][c].metrics["controls"][control][key])
+                                            for case, c in columns])
+    return _table(["axis", "metric"] + [f"{case} {c.upper()}" for case, c in columns], rows)
 
 
 def _worst_late_error(sc: Scenario, res: Result, t_from: float) -> float:
@@ -64,20 +63,19 @@ def _torque_variation(res: Result) -> float:
 
 def robustness_table(cases: Dict[str, Tuple[Scenario, Dict[str, Result]]]) -> str:
     """The paper's robustness claims under each disturbance case."""
-    lines = ["| scenario | largest x/y RMS error after "
-             f"{STEADY_FROM:.0f} s, FTSMC / NTSMC [m] | FTSMC rejects better? | largest x, y, z "
-             f"error after {HOLD_FROM:.0f} s, FTSMC / NTSMC [% of step] | TV tau_theta + tau_phi,"
-             " FTSMC / NTSMC | FTSMC chatters less? |", "|---|---|---|---|---|---|"]
+    rows = []
     for name, (sc, results) in cases.items():
         ft, nt = results["ftsmc"], results["ntsmc"]
         rms = (_steady_xy_rms(sc, ft), _steady_xy_rms(sc, nt))
         late = (_worst_late_error(sc, ft, HOLD_FROM), _worst_late_error(sc, nt, HOLD_FROM))
         tv = (_torque_variation(ft), _torque_variation(nt))
-        lines.append(f"| {name} | {rms[0]:.3g} / {rms[1]:.3g} | "
-                     f"{'yes' if rms[0] < rms[1] else 'no'} | {100 * late[0]:.3g} / "
-                     f"{100 * late[1]:.3g} | {tv[0]:.4g} / {tv[1]:.4g} | "
-                     f"{'yes' if tv[0] < tv[1] else 'no'} |")
-    return "\n".join(lines)
+        rows.append([name, f"{rms[0]:.3g} / {rms[1]:.3g}", "yes" if rms[0] < rms[1] else "no",
+                     f"{100 * late[0]:.3g} / {100 * late[1]:.3g}", f"{tv[0]:.4g} / {tv[1]:.4g}",
+                     "yes" if tv[0] < tv[1] else "no"])
+    return _table(["scenario", f"largest x/y RMS error after {STEADY_FROM:.0f} s, FTSMC / NTSMC"
+                   " [m]", "FTSMC rejects better?", f"largest x, y, z error after "
+                   f"{HOLD_FROM:.0f} s, FTSMC / NTSMC [% of step]",
+                   "TV tau_theta + tau_phi, FTSMC / NTSMC", "FTSMC chatters less?"], rows)
 
 
 def _attitude_time(res: Result, name: str) -> Optional[float]:
@@ -130,9 +128,8 @@ def claims_table(sc: Scenario, results: Dict[str, Result]) -> str:
     rows.append((f"(this project) FTSMC keeps x, y, z within 2 % of their steps from "
                  f"t = {HOLD_FROM:.0f} s", f"largest error after {HOLD_FROM:.0f} s: "
                  f"{100 * worst:.3g} % of the step", "holds" if worst < 0.02 else "fails"))
-    lines = ["| the paper says | measured here | verdict |", "|---|---|---|"]
-    lines += [f"| {_cell(a)} | {_cell(b)} | {c} |" for a, b, c in rows]
-    return "\n".join(lines)
+    return _table(["the paper says", "measured here", "verdict"],
+                  [[_cell(a), _cell(b), c] for a, b, c in rows])
 
 
 def _cell(text: str) -> str:
@@ -146,28 +143,34 @@ def _outcome(res: Result) -> str:
     return "completes"
 
 
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
 def readings_table(sc: Scenario, readings: Sequence[Tuple[object, Result]]) -> str:
-    lines = ["| reading | outcome | x 2 % [s] | y 2 % [s] | psi 2 % [s] | final x error [m] | "
-             "final y error [m] | TV tau_theta + tau_phi |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for variant, res in readings:
         m = res.metrics
-        tv = _torque_variation(res)
-        lines.append(f"| {variant.label} | {_outcome(res)} | "
-                     f"{_f(m['x']['settling_time_2pct'])} | {_f(m['y']['settling_time_2pct'])} | "
-                     f"{_f(m['psi']['settling_time_2pct'])} | {_f(m['x']['final_error'])} | {_f(m['y']['final_error'])} | {_f(tv)} |")
-    return "\n".join(lines)
+        rows.append([variant.label, _outcome(res), _f(m["x"]["settling_time_2pct"]),
+                     _f(m["y"]["settling_time_2pct"]), _f(m["psi"]["settling_time_2pct"]),
+                     _f(m["x"]["final_error"]), _f(m["y"]["final_error"]),
+                     _f(_torque_variation(res))])
+    return _table(["reading", "outcome", "x 2 % [s]", "y 2 % [s]", "psi 2 % [s]",
+                   "final x error [m]", "final y error [m]", "TV tau_theta + tau_phi"], rows)
 
 
 def sensitivity_table(sensitivity: Sequence[Tuple[float, float, Result]]) -> str:
-    lines = ["| beta_x = beta_y | beta_theta = beta_phi | outcome | x 2 % [s] | y 2 % [s] | "
-             "IAE x + y | TV tau_theta + tau_phi |", "|---|---|---|---|---|---|---|"]
+    rows = []
     for outer, inner, res in sensitivity:
         m = res.metrics
-        tv = _torque_variation(res)
-        lines.append(f"| {outer:g} | {inner:g} | {_outcome(res)} | "
-                     f"{_f(m['x']['settling_time_2pct'])} | {_f(m['y']['settling_time_2pct'])} | "
-                     f"{_f(m['x']['iae'] + m['y']['iae'])} | {_f(tv)} |")
-    return "\n".join(lines)
+        rows.append([f"{outer:g}", f"{inner:g}", _outcome(res),
+                     _f(m["x"]["settling_time_2pct"]), _f(m["y"]["settling_time_2pct"]),
+                     _f(m["x"]["iae"] + m["y"]["iae"]), _f(_torque_variation(res))])
+    return _table(["beta_x = beta_y", "beta_theta = beta_phi", "outcome", "x 2 % [s]",
+                   "y 2 % [s]", "IAE x + y", "TV tau_theta + tau_phi"], rows)
 
 
 def _turbulence_text(sc: Scenario) -> str:
