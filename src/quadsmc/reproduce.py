@@ -6,6 +6,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -130,13 +131,17 @@ def reproduce(out_dir: str, log: Optional[Callable[[str], None]] = None,
     log = log or (lambda message: None)
     workers = workers or min(4, os.cpu_count() or 1)
     os.makedirs(out_dir, exist_ok=True)
+    done = None
     if workers > 1:
-        with _pool(workers) as pool:
-            study = pool.submit(_study_task)
-            futures = [pool.submit(_case_task, out_dir, case) for case in CASES]
-            done = [f.result() for f in futures]
-            readings, sensitivity = study.result()
-    else:
+        try:
+            with _pool(workers) as pool:
+                study = pool.submit(_study_task)
+                futures = [pool.submit(_case_task, out_dir, case) for case in CASES]
+                done = [f.result() for f in futures]
+                readings, sensitivity = study.result()
+        except (OSError, BrokenProcessPool):  # no worker processes here: do it in this one
+            done = None
+    if done is None:
         done = [_case_task(out_dir, case) for case in CASES]
         readings, sensitivity = _study_task()
     cases = {case.preset: (case, sc, results) for case, sc, results in done}

@@ -84,7 +84,7 @@ def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: st
     log = log or (lambda message: None)
     base = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     spec = make_spec(base, runs, seed, controllers, parse_varies(varies), keep_hz, chunk_size)
-    workers = workers or os.cpu_count() or 1
+    workers = (os.cpu_count() or 1) if workers is None else workers
     if not 1 <= workers <= 256:
         raise ScenarioError(f"--workers = {workers!r}: must be an integer from 1 to 256")
     draws = draw_all(spec)
