@@ -342,3 +342,30 @@ def test_file_without_base_uses_defaults_and_file_name(tmp_path, paper):
     assert sc.model.m == 1.5
     assert sc.replace(name="paper", description=paper.description,
                       plant=paper.plant, model=paper.model) == paper
+
+
+@pytest.mark.parametrize("values", [
+    {"plant.m": 0.9, "sim.seed": 123},
+    {"wind.turbulence.w20": 8.1, "ftsmc.k_1y": 3.0, "initial.x": 2},
+    {"yaw.law": "literal"},
+    {"wind.turbulence.intensity": "moderate"},
+    {"ftsmc.variant": "literal"},
+    {"noise.position_std": [0.1, 0.1, 0.1]},
+])
+def test_with_values_equals_load_scenario(values):
+    """The Monte Carlo fast path builds the same Scenario as the full validation."""
+    from quadsmc.scenario import with_values
+    base = load_scenario("paper-dryden")
+    assert with_values(base, values) == load_scenario(base, values)
+
+
+@pytest.mark.parametrize("values", [{"plant.m": -1}, {"ntsmc.p_y": 1.0},
+                                    {"wind.gust.duration": 100.0}, {"plant.m": float("nan")}])
+def test_with_values_rejects_what_load_scenario_rejects(values):
+    from quadsmc.scenario import with_values
+    base = load_scenario("paper")
+    with pytest.raises(ScenarioError) as fast:
+        with_values(base, values)
+    with pytest.raises(ScenarioError) as full:
+        load_scenario(base, values)
+    assert str(fast.value) == str(full.value)

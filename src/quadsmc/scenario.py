@@ -229,6 +229,32 @@ def load_scenario(name_or_path: "str | Scenario" = "paper",
     return scenario
 
 
+def with_values(sc: Scenario, values: Mapping[str, Any]) -> Scenario:
+    """The scenario with some dotted keys set, each validated by its own rule, then the rules
+    that tie keys together: the same Scenario as load_scenario(sc, values), without rebuilding
+    and re-checking every table (Monte Carlo builds thousands). Shorthand keys take the full
+    path."""
+    for key, value in values.items():
+        parts = key.split(".")
+        cls = _table_class(parts[:-1])
+        fields = {f.name: f for f in dataclasses.fields(cls)} if cls else {}
+        field = fields.get(parts[-1])
+        if field is None or "rule" not in field.metadata:
+            return load_scenario(sc, values)
+        checked = rule_of(field).check(key, value)
+        sc = _replace_path(sc, parts, checked)
+    sc = _resolve_model(sc)
+    _check_cross_fields(sc)
+    return sc
+
+
+def _replace_path(node: Any, parts: List[str], value: Any) -> Any:
+    if len(parts) == 1:
+        return dataclasses.replace(node, **{parts[0]: value})
+    child = getattr(node, parts[0])
+    return dataclasses.replace(node, **{parts[0]: _replace_path(child, parts[1:], value)})
+
+
 def _resolve_model(sc: Scenario) -> Scenario:
     """model.m = 0 and model.g = 0 become the plant's values."""
     m = sc.model.m or sc.plant.m

@@ -13,7 +13,7 @@ import numpy as np
 from .. import core
 from .._core import ffi, lib
 from ..output import atomic_path
-from ..scenario import Scenario, ScenarioError, load_scenario, scenario_to_toml
+from ..scenario import Scenario, ScenarioError, load_scenario, scenario_to_toml, with_values
 from ..simulate import metrics_dict
 from .dists import Vary
 
@@ -97,7 +97,7 @@ def run_scenarios(spec: Spec, base: Scenario, draws: Dict[str, np.ndarray],
         overrides = {k: _plain(v[r]) for k, v in draws.items()}
         overrides["sim.seed"] = s
         try:
-            out.append(load_scenario(base, overrides))
+            out.append(with_values(base, overrides))
         except ScenarioError as exc:
             raise ScenarioError(f"--vary: run {r} drew a value the scenario rejects: {exc}") \
                 from None
