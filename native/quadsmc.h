@@ -327,7 +327,8 @@ void qs_ftsmc_error_derivatives(const qs_controller_params *params, qs_real t,
                                 const qs_real measurement[12], qs_real torque, int axis,
                                 qs_real out[3]);
 
-/* --- the controller interface: update(params, memory, t, measurement) -> input --- */
+/* --- the controller interface: update(params, memory, t, measurement) -> input;
+ *     diag may be NULL (no diagnostics) --- */
 void qs_controller_reset(qs_controller_memory *memory);
 int qs_controller_update(const qs_controller_params *params, qs_controller_memory *memory,
                          qs_real t, qs_real dt, const qs_real measurement[12],

@@ -124,21 +124,23 @@ static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real
 }
 
 static void ftsmc_evaluate(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                           const qs_real r[3], int axis, qs_ftsmc_outputs *out)
+                           const qs_real r[3], int axis, int want_angle_d,
+                           qs_ftsmc_outputs *out)
 {
     const int is_y = axis == QS_Y;
     qs_ftsmc_inputs in;
     ftsmc_inputs(p, t, meas, r, axis, &in);
+    in.want_angle_d = want_angle_d;
     qs_ftsmc_channel_update(is_y ? &p->ftsmc.y : &p->ftsmc.x, &p->ftsmc,
                             !is_y && p->ftsmc.pitch_printed_form, &in, out);
 }
 
 static qs_real ftsmc_channel(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                             const qs_real r[3], int axis, qs_real diag[12])
+                             const qs_real r[3], int axis, qs_real diag[12], int want_diag)
 {
     const int is_y = axis == QS_Y;
     qs_ftsmc_outputs out;
-    ftsmc_evaluate(p, t, meas, r, axis, &out);
+    ftsmc_evaluate(p, t, meas, r, axis, want_diag, &out);
     diag[is_y ? QS_DIAG_S_Y : QS_DIAG_S_X] = out.surface;
     diag[is_y ? QS_DIAG_E_Y : QS_DIAG_E_X] = out.error;
     diag[is_y ? QS_DIAG_PHI_D : QS_DIAG_THETA_D] = out.angle_d;
@@ -155,19 +157,21 @@ void qs_ftsmc_error_derivatives(const qs_controller_params *p, qs_real t,
     qs_real r[3];
     qs_ftsmc_outputs o;
     qs_altitude_law(&p->altitude, p->reference.z_d, meas[QS_Z], meas[QS_Z_DOT], r);
-    ftsmc_evaluate(p, t, meas, r, axis, &o);
+    ftsmc_evaluate(p, t, meas, r, axis, 0, &o);
     out[0] = o.error;
     out[1] = o.error_dot;
     out[2] = o.torque_gain * torque + o.error_ddot_free;
 }
 
 /* update(params, memory, t, measurement) -> input. Returns QS_OK, or QS_DOMAIN_THRUST when
- * g + r <= 0, where eq. (2) has no positive thrust. */
+ * g + r <= 0, where eq. (2) has no positive thrust. diag may be NULL when no diagnostics are
+ * wanted (the desired angles of eq. (16) are then not computed). */
 int qs_controller_update(const qs_controller_params *params, qs_controller_memory *memory,
                          qs_real t, qs_real dt, const qs_real meas[12],
-                         qs_real input[4], qs_real diag[12])
+                         qs_real input[4], qs_real diag_out[12])
 {
-    qs_real r[3];
+    qs_real r[3], scratch[12];
+    qs_real *diag = diag_out ? diag_out : scratch;
     int i;
 
     for (i = 0; i < 12; ++i)
@@ -187,8 +191,8 @@ int qs_controller_update(const qs_controller_params *params, qs_controller_memor
         input[QS_TAU_PHI] = ntsmc_channel(params, memory, t, dt, meas, QS_Y, diag);
         input[QS_TAU_THETA] = ntsmc_channel(params, memory, t, dt, meas, QS_X, diag);
     } else {
-        input[QS_TAU_PHI] = ftsmc_channel(params, t, meas, r, QS_Y, diag);
-        input[QS_TAU_THETA] = ftsmc_channel(params, t, meas, r, QS_X, diag);
+        input[QS_TAU_PHI] = ftsmc_channel(params, t, meas, r, QS_Y, diag, diag_out != NULL);
+        input[QS_TAU_THETA] = ftsmc_channel(params, t, meas, r, QS_X, diag, diag_out != NULL);
     }
     memory->initialised = 1;
     return QS_OK;

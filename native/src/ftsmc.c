@@ -68,5 +68,6 @@ void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *f
     out->error_dot = e_dot;
     out->error_ddot_free = e_ddot_free;
     out->torque_gain = b;
-    out->angle_d = QS_ATAN((-nu - k * in->velocity) / (in->sign * gr)); /* eq. (16) */
+    out->angle_d = in->want_angle_d                                    /* eq. (16) */
+                   ? QS_ATAN((-nu - k * in->velocity) / (in->sign * gr)) : 0;
 }

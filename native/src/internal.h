@@ -58,6 +58,7 @@ typedef struct {
     qs_real gamma[3];                /* the channel's Gamma and its first two derivatives */
     qs_real gamma_angle;             /* Gamma of the angle channel */
     qs_real other_angle;             /* cos^2 of this angle replaces cos^2(angle) in the printed eq. (42) */
+    int want_angle_d;                /* 1: compute the desired angle of eq. (16) (a diagnostic) */
 } qs_ftsmc_inputs;
 
 typedef struct {

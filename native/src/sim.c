@@ -124,6 +124,18 @@ static void write_record(qs_record *rec, qs_real t, const qs_real x[12], const q
     for (i = 0; i < 3; ++i) rec->wind[i] = wind[i];
 }
 
+/* Whether a record is written before the next control tick (steps i .. i + substeps - 1),
+ * so that the controller's diagnostics of the tick at step i are wanted. */
+static int records_until_tick(const qs_record *records, size_t record_every, size_t i,
+                              size_t substeps)
+{
+    size_t next;
+    if (!records || record_every == 0)
+        return 0;
+    next = (i + record_every - 1) / record_every * record_every;
+    return next < i + substeps;
+}
+
 /* Measurement noise: one stream per state component, from the run's seed. */
 typedef struct {
     qs_rng rng[12];
@@ -202,7 +214,9 @@ int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
                 seen = meas;
             }
             status = qs_controller_update(&sc->controller, &memory, t, control_dt, seen, input,
-                                          diag);
+                                          records_until_tick(records, record_every, i,
+                                                             (size_t)sim->substeps)
+                                          ? diag : NULL);
             if (status == QS_OK)
                 status = input_status(input);
         }
