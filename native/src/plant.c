@@ -7,18 +7,20 @@
 static void drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real b3[3],
                        const qs_real wind[3], qs_real accel[3])
 {
-    qs_real va[3], along = 0, speed2 = 0, quadratic;
+    const qs_real inv_m = 1 / plant->m;
+    qs_real va[3], along = 0, linear, axial, quadratic = 0;
     int i;
     for (i = 0; i < 3; ++i) {
         va[i] = state[QS_X_DOT + i] - wind[i];
         along += b3[i] * va[i];
-        speed2 += va[i] * va[i];
     }
-    quadratic = plant->cd_area != 0
-                ? QS_R(0.5) * plant->air_density * plant->cd_area * QS_SQRT(speed2) : 0;
+    if (plant->cd_area != 0)
+        quadratic = QS_R(0.5) * plant->air_density * plant->cd_area
+                    * QS_SQRT(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]);
+    linear = (plant->d_xy + quadratic) * inv_m;
+    axial = (plant->d_z - plant->d_xy) * along * inv_m;
     for (i = 0; i < 3; ++i)
-        accel[i] = -(plant->d_xy * va[i] + (plant->d_z - plant->d_xy) * along * b3[i]
-                     + quadratic * va[i]) / plant->m;
+        accel[i] = -(linear * va[i] + axial * b3[i]);
 }
 
 /* The rotor axis of eq. (1): b3 = (-sin th, cos th sin ph, cos th cos ph). */
