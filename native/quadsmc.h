@@ -234,6 +234,8 @@ typedef struct {
 typedef struct {
     qs_real reference;       /* set-point */
     qs_real step;            /* reference - initial value (band and overshoot are relative to |step|) */
+    qs_real band_2, band_5;  /* 2 % and 5 % of |step| */
+    qs_real step_sign;       /* sgn(step) */
     qs_real t_first;         /* time of the first sample */
     qs_real t_prev;
     qs_real abs_prev;        /* |e| at the previous sample */

@@ -5,6 +5,9 @@ void qs_axis_metrics_init(qs_axis_metrics *m, qs_real reference, qs_real initial
 {
     m->reference = reference;
     m->step = reference - initial_value;
+    m->band_2 = QS_R(0.02) * QS_FABS(m->step);
+    m->band_5 = QS_R(0.05) * QS_FABS(m->step);
+    m->step_sign = qs_sgn(m->step);
     m->t_first = m->t_prev = 0;
     m->abs_prev = m->e_last = 0;
     m->iae = m->ise = m->itae = 0;
@@ -28,19 +31,18 @@ void qs_axis_metrics_update(qs_axis_metrics *m, qs_real t, qs_real value)
 {
     const qs_real e = value - m->reference;
     const qs_real abs_e = QS_FABS(e);
-    const qs_real abs_step = QS_FABS(m->step);
-    const qs_real beyond = e * qs_sgn(m->step);
+    const qs_real beyond = e * m->step_sign;
 
     if (m->n == 0) {
         m->t_first = t;
     } else {
-        const qs_real h = t - m->t_prev;
-        m->iae += QS_R(0.5) * h * (abs_e + m->abs_prev);
-        m->ise += QS_R(0.5) * h * (e * e + m->e_last * m->e_last);
-        m->itae += QS_R(0.5) * h * (t * abs_e + m->t_prev * m->abs_prev);
+        const qs_real half_h = QS_R(0.5) * (t - m->t_prev);
+        m->iae += half_h * (abs_e + m->abs_prev);
+        m->ise += half_h * (e * e + m->e_last * m->e_last);
+        m->itae += half_h * (t * abs_e + m->t_prev * m->abs_prev);
     }
-    update_band(&m->settled_since_2, abs_e, QS_R(0.02) * abs_step, t);
-    update_band(&m->settled_since_5, abs_e, QS_R(0.05) * abs_step, t);
+    update_band(&m->settled_since_2, abs_e, m->band_2, t);
+    update_band(&m->settled_since_5, abs_e, m->band_5, t);
     if (beyond > m->peak_beyond)
         m->peak_beyond = beyond;
     m->t_prev = t;

@@ -40,8 +40,13 @@ static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
     qs_sinusoids_rk4(stepper, &sc->disturbance, gamma_0, gamma_half, gamma_1);
     if (ws->active) {
         qs_wind_eval(ws, &sc->wind, t, wind_0);
-        qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
-        qs_wind_eval(ws, &sc->wind, t + h, wind_1);
+        if (sc->wind.gust.duration > 0) {   /* otherwise W is held over the step */
+            qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
+            qs_wind_eval(ws, &sc->wind, t + h, wind_1);
+        } else {
+            for (i = 0; i < 3; ++i)
+                wind_half[i] = wind_1[i] = wind_0[i];
+        }
     }
     qs_plant_derivative(&sc->plant, x, input, gamma_0, wind_0, k1);
     for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
