@@ -102,8 +102,9 @@ OPS = {
     #   e_ddot_free [2 mul 3 add]; torque eq. (28) [1 mul 2 add 1 div];
     #   angle_d = atan((-nu - k v)/(sign gr)) eq. (16) [2 mul 1 add 1 div, atan].
     "FTSMC channel": dict(where="ftsmc.c: qs_ftsmc_channel_update", per_step=2,
-                          add=17, mul=29, div=4, libm={"sincos": 1, "atan": 1},
-                          note="tan from sin/cos; pow gone (see the reaching law)"),
+                          add=17, mul=29, div=3, libm={"sincos": 1},
+                          note="tan from sin/cos; pow gone (see the reaching law); the atan "
+                               "and division of eq. (16) only on recorded ticks"),
     # ftsmc.c: qs_ftsmc_reaching_law + internal.h: qs_sig, qs_pow_nonneg -- eq. (26):
     # -k1 sgn s - k2 |s|^1.5 sgn s - k3 |s|^0.5 sgn s - k4 s with alpha = 1.5, gamma = 0.5 taken
     # by qs_pow_nonneg as |s| sqrt|s| and sqrt|s| [2 sqrt, 1 mul]; 2 x sgn [2 mul];
@@ -113,9 +114,9 @@ OPS = {
                          note="exponent tests are compares, not counted"),
     # metrics.c: qs_axis_metrics_update -- x, y, z, psi: e, beyond, h, IAE/ISE/ITAE trapezoids,
     # the 2 % and 5 % bands.
-    "axis metrics": dict(where="metrics.c: qs_axis_metrics_update", per_step=4, add=8, mul=13,
-                         note="e [1 add]; beyond [1 mul]; h [1 add]; iae [2 mul 2 add]; "
-                              "ise [4 mul 2 add]; itae [4 mul 2 add]; bands [2 mul]"),
+    "axis metrics": dict(where="metrics.c: qs_axis_metrics_update", per_step=4, add=8, mul=9,
+                         note="e [1 add]; beyond [1 mul]; h/2 [1 add 1 mul]; iae [1 mul 2 add]; "
+                              "ise [3 mul 2 add]; itae [3 mul 2 add]; bands kept from init"),
     # metrics.c: qs_control_metrics_update -- u, tau_theta, tau_phi, tau_psi: effort (ZOH) and
     # total variation.
     "control metrics": dict(where="metrics.c: qs_control_metrics_update", per_step=4, add=6,
@@ -145,14 +146,14 @@ OPS = {
 # The sources OPS was counted from (sha256, first 12 hex digits). The script says which have
 # changed since, as the table must then be counted again for them.
 COUNTED_FROM = {
-    "native/src/sim.c": "b335c78b8bc8",
-    "native/src/plant.c": "cd2d02a07e0a",
-    "native/src/controller.c": "237e2b51a69b",
-    "native/src/ftsmc.c": "9f2eacd9b026",
+    "native/src/sim.c": "2e5ba87fd3c0",
+    "native/src/plant.c": "b3d3fb51437a",
+    "native/src/controller.c": "8e2abfa57b4a",
+    "native/src/ftsmc.c": "5296159bc709",
     "native/src/altitude.c": "7ff322647638",
-    "native/src/metrics.c": "0dde25a6af2a",
+    "native/src/metrics.c": "4fb49fc59f69",
     "native/src/wind.c": "9fcd5b62dd10",
-    "native/src/internal.h": "02887c330501",
+    "native/src/internal.h": "48b1cf6d2c0c",
     "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
 }
 
