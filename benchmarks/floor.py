@@ -61,8 +61,6 @@ import tempfile
 import time
 from collections import Counter
 
-import quadsmc
-from quadsmc import core
 
 # --------------------------------------------------------------------------------------------
 # (a) Operations per plant step, counted from native/src for the paper FTSMC run (see the module
@@ -593,19 +591,13 @@ def callgrind_measure(workdir: str) -> dict:
 # wall clock
 # --------------------------------------------------------------------------------------------
 def wall_time(repeats: int, record_every: int) -> dict:
-    c = core.to_c(quadsmc.load_scenario("paper"), "ftsmc")
-    core.run(c, record_every)
-    samples, steps = [], 0
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        _, s = core.run(c, record_every)
-        samples.append(time.perf_counter() - t0)
-        steps = s.n_steps
-    med = statistics.median(samples)
-    return {"record_every": record_every, "steps": int(steps), "repeats": repeats,
-            "median_s": med,
-            "min_s": min(samples), "ns_per_step": 1e9 * med / steps,
-            "ns_per_step_min": 1e9 * min(samples) / steps}
+    from quadsmc.bench import single_run
+    r = single_run(repeats, "ftsmc", record_every)
+    steps = r["steps"]
+    return {"record_every": record_every, "steps": steps, "repeats": repeats,
+            "median_s": r["seconds"], "min_s": r["seconds_min"],
+            "ns_per_step": 1e9 * r["seconds"] / steps,
+            "ns_per_step_min": 1e9 * r["seconds_min"] / steps}
 
 
 # --------------------------------------------------------------------------------------------
