@@ -1,5 +1,5 @@
 /* altitude.c - the altitude law (eqs. 2, 3, 20) and the yaw law (eq. 4). */
-#include "quadsmc.h"
+#include "internal.h"
 
 /* eq. (3) with the two gains of Table 1, and eq. (20) in its consistent form: with the nominal
  * z_ddot = r (eq. 5c), r_dot = -k_z1 r - k_z2 z_dot and r_ddot = -k_z1 r_dot - k_z2 r. */
@@ -16,7 +16,7 @@ void qs_altitude_law(const qs_altitude_params *a, qs_real z_d, qs_real z, qs_rea
 /* eq. (2): u = m (g + r) / (cos(theta) cos(phi)). */
 qs_real qs_thrust(const qs_plant_params *plant, qs_real r, qs_real theta, qs_real phi)
 {
-    return plant->m * (plant->g + r) / (QS_COS(theta) * QS_COS(phi));
+    return qs_thrust_from_cosines(plant, r, QS_COS(theta), QS_COS(phi));
 }
 
 static qs_real sgn(qs_real v)

@@ -94,7 +94,8 @@ static qs_real ntsmc_channel(const qs_controller_params *p, qs_controller_memory
 
 /* The inputs of one FTSMC channel, y/roll (axis QS_Y) or x/pitch (axis QS_X), at one tick. */
 static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                         const qs_real r[3], int axis, qs_ftsmc_inputs *in)
+                         const qs_real trig[4], const qs_real r[3], int axis,
+                         qs_ftsmc_inputs *in)
 {
     const int is_y = axis == QS_Y;
     const qs_ftsmc_params *f = &p->ftsmc;
@@ -113,34 +114,36 @@ static void ftsmc_inputs(const qs_controller_params *p, qs_real t, const qs_real
     }
     in->position = meas[axis];
     in->velocity = meas[axis + 6];
-    in->angle = meas[angle_index];
+    in->sin_angle = is_y ? trig[2] : trig[0];
+    in->cos_angle = is_y ? trig[3] : trig[1];
     in->angle_rate = meas[angle_index + 6];
     in->reference = is_y ? p->reference.y_d : p->reference.x_d;
     in->sign = (is_y || f->x_sign_printed) ? 1 : -1;
     in->g_plus_r = p->plant.g + r[0];
     in->r_dot = r[1];
     in->r_ddot = r[2];
-    in->other_angle = meas[QS_PHI];
+    in->cos_other = trig[3];
 }
 
 static void ftsmc_evaluate(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                           const qs_real r[3], int axis, int want_angle_d,
-                           qs_ftsmc_outputs *out)
+                           const qs_real trig[4], const qs_real r[3], int axis,
+                           int want_angle_d, qs_ftsmc_outputs *out)
 {
     const int is_y = axis == QS_Y;
     qs_ftsmc_inputs in;
-    ftsmc_inputs(p, t, meas, r, axis, &in);
+    ftsmc_inputs(p, t, meas, trig, r, axis, &in);
     in.want_angle_d = want_angle_d;
     qs_ftsmc_channel_update(is_y ? &p->ftsmc.y : &p->ftsmc.x, &p->ftsmc,
                             !is_y && p->ftsmc.pitch_printed_form, &in, out);
 }
 
 static qs_real ftsmc_channel(const qs_controller_params *p, qs_real t, const qs_real meas[12],
-                             const qs_real r[3], int axis, qs_real diag[12], int want_diag)
+                             const qs_real trig[4], const qs_real r[3], int axis,
+                             qs_real diag[12], int want_diag)
 {
     const int is_y = axis == QS_Y;
     qs_ftsmc_outputs out;
-    ftsmc_evaluate(p, t, meas, r, axis, want_diag, &out);
+    ftsmc_evaluate(p, t, meas, trig, r, axis, want_diag, &out);
     diag[is_y ? QS_DIAG_S_Y : QS_DIAG_S_X] = out.surface;
     diag[is_y ? QS_DIAG_E_Y : QS_DIAG_E_X] = out.error;
     diag[is_y ? QS_DIAG_PHI_D : QS_DIAG_THETA_D] = out.angle_d;
@@ -155,9 +158,11 @@ void qs_ftsmc_error_derivatives(const qs_controller_params *p, qs_real t,
                                 qs_real out[3])
 {
     qs_real r[3];
+    const qs_real trig[4] = {QS_SIN(meas[QS_THETA]), QS_COS(meas[QS_THETA]),
+                             QS_SIN(meas[QS_PHI]), QS_COS(meas[QS_PHI])};
     qs_ftsmc_outputs o;
     qs_altitude_law(&p->altitude, p->reference.z_d, meas[QS_Z], meas[QS_Z_DOT], r);
-    ftsmc_evaluate(p, t, meas, r, axis, 0, &o);
+    ftsmc_evaluate(p, t, meas, trig, r, axis, 0, &o);
     out[0] = o.error;
     out[1] = o.error_dot;
     out[2] = o.torque_gain * torque + o.error_ddot_free;
@@ -172,6 +177,9 @@ int qs_controller_update(const qs_controller_params *params, qs_controller_memor
 {
     qs_real r[3], scratch[12];
     qs_real *diag = diag_out ? diag_out : scratch;
+    /* sin and cos of the measured pitch and roll, once for the thrust and both channels */
+    const qs_real trig[4] = {QS_SIN(meas[QS_THETA]), QS_COS(meas[QS_THETA]),
+                             QS_SIN(meas[QS_PHI]), QS_COS(meas[QS_PHI])};
     int i;
 
     for (i = 0; i < 12; ++i)
@@ -180,7 +188,7 @@ int qs_controller_update(const qs_controller_params *params, qs_controller_memor
     diag[QS_DIAG_R] = r[0];
     diag[QS_DIAG_R_DOT] = r[1];
     diag[QS_DIAG_R_DDOT] = r[2];
-    input[QS_U] = qs_thrust(&params->plant, r[0], meas[QS_THETA], meas[QS_PHI]);
+    input[QS_U] = qs_thrust_from_cosines(&params->plant, r[0], trig[1], trig[3]);
     input[QS_TAU_PSI] = qs_yaw_torque(&params->yaw, params->reference.psi_d, meas[QS_PSI],
                                       meas[QS_PSI_DOT], &diag[QS_DIAG_S_PSI]);
     if (params->plant.g + r[0] <= 0) {
@@ -191,8 +199,10 @@ int qs_controller_update(const qs_controller_params *params, qs_controller_memor
         input[QS_TAU_PHI] = ntsmc_channel(params, memory, t, dt, meas, QS_Y, diag);
         input[QS_TAU_THETA] = ntsmc_channel(params, memory, t, dt, meas, QS_X, diag);
     } else {
-        input[QS_TAU_PHI] = ftsmc_channel(params, t, meas, r, QS_Y, diag, diag_out != NULL);
-        input[QS_TAU_THETA] = ftsmc_channel(params, t, meas, r, QS_X, diag, diag_out != NULL);
+        input[QS_TAU_PHI] = ftsmc_channel(params, t, meas, trig, r, QS_Y, diag,
+                                          diag_out != NULL);
+        input[QS_TAU_THETA] = ftsmc_channel(params, t, meas, trig, r, QS_X, diag,
+                                            diag_out != NULL);
     }
     memory->initialised = 1;
     return QS_OK;

@@ -21,8 +21,8 @@ qs_real qs_ftsmc_reaching_law(const qs_ftsmc_channel *c, qs_real s, qs_real k4_a
 void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *flags,
                              int printed_pitch, const qs_ftsmc_inputs *in, qs_ftsmc_outputs *out)
 {
-    const qs_real cos_a = QS_COS(in->angle);
-    const qs_real tan_a = QS_SIN(in->angle) / cos_a;
+    const qs_real cos_a = in->cos_angle;
+    const qs_real tan_a = in->sin_angle / cos_a;
     const qs_real sec2 = 1 / (cos_a * cos_a);
     const qs_real rate = in->angle_rate;
     const qs_real gr = in->g_plus_r;
@@ -50,7 +50,7 @@ void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *f
         break;
     }
     if (printed_pitch) { /* eq. (42) as printed: cos^2(phi) and -e_dot_x */
-        const qs_real cos_o = QS_COS(in->other_angle);
+        const qs_real cos_o = in->cos_other;
         b = in->sign * gr / (cos_o * cos_o);
         beta_damping = 1;
     }

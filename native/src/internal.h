@@ -48,16 +48,24 @@ static inline qs_real qs_sat(qs_real v)
     return v > 1 ? 1 : (v < -1 ? -1 : v);
 }
 
+/* eq. (2) from the cosines of the attitude: u = m (g + r) / (cos(theta) cos(phi)). */
+static inline qs_real qs_thrust_from_cosines(const qs_plant_params *plant, qs_real r,
+                                             qs_real cos_theta, qs_real cos_phi)
+{
+    return plant->m * (plant->g + r) / (cos_theta * cos_phi);
+}
+
 /* Horizontal FTSMC channel (y/roll or x/pitch): everything eqs. (10)-(28) need at one tick. */
 typedef struct {
     qs_real position, velocity;      /* y, y_dot (or x, x_dot) */
-    qs_real angle, angle_rate;       /* phi, phi_dot (or theta, theta_dot) */
+    qs_real sin_angle, cos_angle;    /* of phi (or theta) */
+    qs_real angle_rate;              /* phi_dot (or theta_dot) */
     qs_real reference;               /* y_d (or x_d) */
     qs_real sign;                    /* +1: acceleration +(g+r) tan(angle); -1: the minus of eq. (1) */
     qs_real g_plus_r, r_dot, r_ddot; /* eq. (3), (20) */
     qs_real gamma[3];                /* the channel's Gamma and its first two derivatives */
     qs_real gamma_angle;             /* Gamma of the angle channel */
-    qs_real other_angle;             /* cos^2 of this angle replaces cos^2(angle) in the printed eq. (42) */
+    qs_real cos_other;               /* cos(phi): cos^2(phi) replaces cos^2(theta) in the printed eq. (42) */
     int want_angle_d;                /* 1: compute the desired angle of eq. (16) (a diagnostic) */
 } qs_ftsmc_inputs;
 
