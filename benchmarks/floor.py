@@ -82,8 +82,12 @@ OPS = {
                          note="r = -kz1 z_dot - kz2 (z - z_d) [2 mul 2 add]; r_dot, r_ddot "
                               "[2 mul 1 add each]"),
     # altitude.c: qs_thrust -- eq. (2) u = m (g + r) / (cos theta cos phi).
-    "thrust": dict(where="altitude.c: qs_thrust", per_step=1, add=1, mul=2, div=1,
-                   libm={"cos": 2}, note="cos(theta), cos(phi): two calls"),
+    "thrust": dict(where="internal.h: qs_thrust_from_cosines", per_step=1, add=1, mul=2,
+                   div=1, note="the cosines of the attitude trig below"),
+    # controller.c: qs_controller_update -- sin and cos of the measured theta and phi, once a
+    # tick, shared by the thrust and both FTSMC channels (GCC: two sincos).
+    "attitude trig": dict(where="controller.c: qs_controller_update", per_step=1,
+                          libm={"sincos": 2}),
     # altitude.c: qs_yaw_torque -- eq. (4), corrected form.
     "yaw law": dict(where="altitude.c: qs_yaw_torque", per_step=1, add=3, mul=3,
                     note="s = psi_dot + b (psi - psi_d); -b psi_dot - k sgn(s)"),
@@ -94,15 +98,15 @@ OPS = {
     "FTSMC inputs": dict(where="controller.c: ftsmc_inputs", per_step=2, add=1,
                          note="copies"),
     # ftsmc.c: qs_ftsmc_channel_update -- eqs. (10)-(28), (16), per channel (y/roll, x/pitch):
-    #   cos(a), sin(a) (GCC: one sincos), tan = sin/cos [1 div], sec2 = 1/(c c) [1 mul 1 div];
+    #   sin(a), cos(a) from the attitude trig, tan = sin/cos [1 div], sec2 = 1/(c c) [1 mul 1 div];
     #   accel [2 mul]; jerk [4 mul 1 add]; snap_free [10 mul 2 add]; b [2 mul];
     #   nu [1 mul 2 add]; e [1 mul 2 add]; e_dot [2 mul 3 add]; s [1 mul 1 add];
     #   e_ddot_free [2 mul 3 add]; torque eq. (28) [1 mul 2 add 1 div];
     #   angle_d = atan((-nu - k v)/(sign gr)) eq. (16) [2 mul 1 add 1 div, atan].
     "FTSMC channel": dict(where="ftsmc.c: qs_ftsmc_channel_update", per_step=2,
-                          add=17, mul=29, div=3, libm={"sincos": 1},
-                          note="tan from sin/cos; pow gone (see the reaching law); the atan "
-                               "and division of eq. (16) only on recorded ticks"),
+                          add=17, mul=29, div=3,
+                          note="tan from the shared sin/cos; pow gone (see the reaching law); "
+                               "the atan and division of eq. (16) only on recorded ticks"),
     # ftsmc.c: qs_ftsmc_reaching_law + internal.h: qs_sig, qs_pow_nonneg -- eq. (26):
     # -k1 sgn s - k2 |s|^1.5 sgn s - k3 |s|^0.5 sgn s - k4 s with alpha = 1.5, gamma = 0.5 taken
     # by qs_pow_nonneg as |s| sqrt|s| and sqrt|s| [2 sqrt, 1 mul]; 2 x sgn [2 mul];
@@ -146,12 +150,12 @@ OPS = {
 COUNTED_FROM = {
     "native/src/sim.c": "2e5ba87fd3c0",
     "native/src/plant.c": "b3d3fb51437a",
-    "native/src/controller.c": "8e2abfa57b4a",
-    "native/src/ftsmc.c": "5296159bc709",
-    "native/src/altitude.c": "7ff322647638",
+    "native/src/controller.c": "d54fac9dbb84",
+    "native/src/ftsmc.c": "d0f34095e6c7",
+    "native/src/altitude.c": "05d58d5d8fe7",
     "native/src/metrics.c": "4fb49fc59f69",
     "native/src/wind.c": "9fcd5b62dd10",
-    "native/src/internal.h": "48b1cf6d2c0c",
+    "native/src/internal.h": "cba0b5256bab",
     "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
 }
 
