@@ -56,13 +56,13 @@ static qs_real ntsmc_channel(const qs_controller_params *p, qs_controller_memory
     const qs_real e_dot = -meas[axis + 6];          /* constant reference */
     const int feedforward = p->ntsmc.disturbance_model == QS_DISTURBANCE_FEEDFORWARD;
 
-    if (feedforward)
+    if (feedforward)   /* the known Gamma cancelled; zero when unknown */
         qs_sinusoids_eval(&p->disturbance, t, 0, gamma);
     else
         memset(gamma, 0, sizeof gamma);
     bracket = qs_ntsmc_virtual_input(outer, e, e_dot, ntsmc_lg(p, outer, t, axis),
                                      p->ntsmc.boundary_layer, &s_outer);
-    accel_d = bracket - (feedforward ? gamma[axis] : 0);   /* p_ddot wanted, p_d_ddot = 0 */
+    accel_d = bracket - gamma[axis];   /* p_ddot wanted, p_d_ddot = 0 */
     angle_d = accel_d / (sign * g);
 
     if (p->ntsmc.command_filter_omega > 0) {
@@ -83,7 +83,7 @@ static qs_real ntsmc_channel(const qs_controller_params *p, qs_controller_memory
     bracket = qs_ntsmc_virtual_input(inner, command[0] - meas[angle_index],
                                      command[1] - meas[angle_index + 6],
                                      ntsmc_lg(p, inner, t, angle_index), 0, &s_inner);
-    torque = command[2] + bracket - (feedforward ? gamma[angle_index] : 0);
+    torque = command[2] + bracket - gamma[angle_index];
 
     diag[is_y ? QS_DIAG_S_Y : QS_DIAG_S_X] = s_outer;
     diag[is_y ? QS_DIAG_S_PHI : QS_DIAG_S_THETA] = s_inner;
