@@ -150,12 +150,12 @@ OPS = {
 COUNTED_FROM = {
     "native/src/sim.c": "2e5ba87fd3c0",
     "native/src/plant.c": "b3d3fb51437a",
-    "native/src/controller.c": "d54fac9dbb84",
+    "native/src/controller.c": "3ae4c5b86095",
     "native/src/ftsmc.c": "d0f34095e6c7",
     "native/src/altitude.c": "05d58d5d8fe7",
     "native/src/metrics.c": "4fb49fc59f69",
-    "native/src/wind.c": "9fcd5b62dd10",
-    "native/src/internal.h": "cba0b5256bab",
+    "native/src/wind.c": "e6e308488183",
+    "native/src/internal.h": "33a531fc245e",
     "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
 }
 

@@ -149,6 +149,8 @@ double qs_dryden_w20_from_intensity(int intensity);
 int qs_dryden_params_low_altitude(int standard, double altitude_m, double w20_mps,
                                   qs_dryden_params *out);
 
+/* The airspeed the filters use: V = max(airspeed, v_min) (v_min <= 0 means 1 m/s; NaN gives v_min). */
+qs_real qs_dryden_airspeed(const qs_dryden_params *p, qs_real airspeed);
 /* Seed the six streams from `seed` and draw the state from the stationary distribution. */
 void qs_dryden_init(qs_dryden_state *st, const qs_dryden_params *p, uint64_t seed);
 /* Advance by dt (s) at airspeed (m/s; V = max(airspeed, v_min), NaN counts as 0) and write

@@ -35,7 +35,7 @@ static const double PI_D = 3.14159265358979323846264338327950;
 /* ------------------------------------------------------------------ small helpers */
 
 /* dryden.md: V = max(airspeed, V_min), V_min = 1 m/s unless the user sets a positive one. */
-static qs_real floor_airspeed(const qs_dryden_params *p, qs_real airspeed)
+qs_real qs_dryden_airspeed(const qs_dryden_params *p, qs_real airspeed)
 {
     const qs_real vmin = (p->v_min > QS_R(0.0) && p->v_min < QS_R(1e30)) ? p->v_min : QS_R(1.0);
     return airspeed > vmin ? airspeed : vmin;   /* NaN airspeed -> vmin */
@@ -450,7 +450,7 @@ void qs_dryden_step(qs_dryden_state *st, const qs_dryden_params *p, qs_real airs
                     qs_real out[6])
 {
     const int rates = rates_wanted(p);
-    const qs_real V = floor_airspeed(p, airspeed);
+    const qs_real V = qs_dryden_airspeed(p, airspeed);
     qs_dryden_coeffs *c = &st->coef;
     qs_real nu, nv[2], nw[2], v_old[2], w_old[2];
     if (!(dt > QS_R(0.0))) {
@@ -589,7 +589,7 @@ double qs_dryden_w20_from_intensity(int intensity)
 /* dryden.md spectra, one-sided: the formula of p->standard with its own lengths. */
 double qs_dryden_psd(const qs_dryden_params *p, int component, double airspeed, double omega_rad_s)
 {
-    const double V = (double)floor_airspeed(p, (qs_real)airspeed);
+    const double V = (double)qs_dryden_airspeed(p, (qs_real)airspeed);
     const double w = fabs(omega_rad_s), W = w / V;   /* W: spatial frequency, rad/m */
     const int is_1797 = p->standard == QS_MIL_HDBK_1797;
     double L, s2, x;
@@ -647,7 +647,7 @@ double qs_dryden_sigma(const qs_dryden_params *p, int component)
 
 double qs_dryden_time_constant(const qs_dryden_params *p, int component, double airspeed)
 {
-    const double V = (double)floor_airspeed(p, (qs_real)airspeed);
+    const double V = (double)qs_dryden_airspeed(p, (qs_real)airspeed);
     const double b = (double)p->span_b;
     switch (component) {
     case QS_DRYDEN_U:
@@ -671,7 +671,7 @@ static void zero9(double M[9])
 int qs_dryden_model(const qs_dryden_params *p, int component, double airspeed,
                     double A[9], double B[3], double C[3])
 {
-    const double V = (double)floor_airspeed(p, (qs_real)airspeed);
+    const double V = (double)qs_dryden_airspeed(p, (qs_real)airspeed);
     qs_real g[6];
     double T, Tr;
     if (component < 0 || component > 5 || (component >= QS_DRYDEN_P && !span_ok(p)))
@@ -744,7 +744,7 @@ int qs_dryden_stationary_cov(const qs_dryden_params *p, int component, double P[
 int qs_dryden_transition(const qs_dryden_params *p, int component, double airspeed, double dt,
                          double Phi[9], double Q[9])
 {
-    const qs_real V = floor_airspeed(p, (qs_real)airspeed);
+    const qs_real V = qs_dryden_airspeed(p, (qs_real)airspeed);
     const qs_real h = dt > 0.0 ? (qs_real)dt : QS_R(0.0);
     qs_real phi1, q1, phi2[4], q2[3], Phi3[9], Q3[9];
     int i;

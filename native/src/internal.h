@@ -103,13 +103,13 @@ void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
 typedef struct {
     qs_dryden_state dryden;
     qs_real mean[3];         /* world-frame mean wind, m/s */
+    qs_real heading_cos, heading_sin;  /* of the mean wind heading */
     qs_real turbulence[3];   /* world-frame turbulence over the current plant step, m/s */
     qs_real airspeed_used;   /* m/s, airspeed of the current filter coefficients */
     int active;              /* 0 when there is no wind at all (mean, turbulence and gust off) */
 } qs_wind_state;
 
-void qs_wind_mean(const qs_wind_config *w, qs_real mean[3]);
-qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real state[12]);
+qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real state[12]);
 void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12]);
 void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt);
 void qs_wind_eval(const qs_wind_state *ws, const qs_wind_config *w, qs_real t, qs_real wind[3]);

@@ -2,13 +2,17 @@
  * gust, in the world frame, and a generator of turbulence series for `quadsmc wind`. */
 #include "internal.h"
 
-/* Turbulence (u along the heading, v across it to the left, w up) to world axes. */
-void qs_wind_heading_to_world(qs_real heading, const qs_real uvw[3], qs_real world[3])
+/* (u, v, w) along the heading, across it to the left and up, to world axes. */
+static void rotate_heading(qs_real c, qs_real s, const qs_real uvw[3], qs_real world[3])
 {
-    const qs_real c = QS_COS(heading), s = QS_SIN(heading);
     world[0] = c * uvw[0] - s * uvw[1];
     world[1] = s * uvw[0] + c * uvw[1];
     world[2] = uvw[2];
+}
+
+void qs_wind_heading_to_world(qs_real heading, const qs_real uvw[3], qs_real world[3])
+{
+    rotate_heading(QS_COS(heading), QS_SIN(heading), uvw, world);
 }
 
 /* n steps of turbulence at a fixed airspeed: out holds n rows of u, v, w, p, q, r. */
@@ -23,59 +27,51 @@ void qs_dryden_generate(qs_dryden_state *st, const qs_dryden_params *p, qs_real 
         qs_dryden_step(st, p, airspeed, dt, out + 6 * i);
 }
 
-/* The mean wind vector. */
-void qs_wind_mean(const qs_wind_config *w, qs_real mean[3])
-{
-    mean[0] = w->mean_speed * QS_COS(w->mean_heading);
-    mean[1] = w->mean_speed * QS_SIN(w->mean_heading);
-    mean[2] = 0;
-}
-
 /* Frozen-field airspeed (dryden.md): fixed, or V = max(|v - W_mean|, v_min). */
-qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real state[12])
+qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real state[12])
 {
-    const qs_real v_min = w->dryden.v_min > 0 ? w->dryden.v_min : 1;
-    qs_real mean[3], speed2 = 0, v;
+    qs_real speed2 = 0;
     int i;
     if (w->airspeed_fixed)
         return w->airspeed;
-    qs_wind_mean(w, mean);
     for (i = 0; i < 3; ++i) {
         const qs_real d = state[QS_X_DOT + i] - mean[i];
         speed2 += d * d;
     }
-    v = QS_SQRT(speed2);
-    return v > v_min ? v : v_min;
+    return qs_dryden_airspeed(&w->dryden, QS_SQRT(speed2));
 }
 
 void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12])
 {
-    qs_wind_mean(w, ws->mean);
+    ws->heading_cos = QS_COS(w->mean_heading);
+    ws->heading_sin = QS_SIN(w->mean_heading);
+    ws->mean[0] = w->mean_speed * ws->heading_cos;
+    ws->mean[1] = w->mean_speed * ws->heading_sin;
+    ws->mean[2] = 0;
     ws->active = w->mean_speed != 0 || w->turbulence || w->gust.duration > 0;
-    ws->airspeed_used = qs_wind_airspeed(w, state);
-    if (w->turbulence)
-        qs_dryden_init(&ws->dryden, &w->dryden, seed);
+    ws->airspeed_used = qs_wind_airspeed(w, ws->mean, state);
     ws->turbulence[0] = ws->turbulence[1] = ws->turbulence[2] = 0;
     if (w->turbulence) {
         qs_real out[6];
+        qs_dryden_init(&ws->dryden, &w->dryden, seed);
         qs_dryden_output(&ws->dryden, &w->dryden, out);
-        qs_wind_heading_to_world(w->mean_heading, out, ws->turbulence);
+        rotate_heading(ws->heading_cos, ws->heading_sin, out, ws->turbulence);
     }
 }
 
-/* Advance the turbulence by one plant step. The filter coefficients follow the airspeed, updated
- * when it has changed by more than airspeed_tolerance (relative): the normalised state is kept,
- * so the variance stays sigma^2 whatever the airspeed does. */
+/* Advance the turbulence by dt (one or more plant steps). The filter coefficients follow the
+ * airspeed, updated when it has changed by more than airspeed_tolerance (relative): the
+ * normalised state is kept, so the variance stays sigma^2 whatever the airspeed does. */
 void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt)
 {
     qs_real out[6], v;
     if (!w->turbulence)
         return;
-    v = qs_wind_airspeed(w, state);
+    v = qs_wind_airspeed(w, ws->mean, state);
     if (QS_FABS(v - ws->airspeed_used) > w->airspeed_tolerance * ws->airspeed_used)
         ws->airspeed_used = v;
     qs_dryden_step(&ws->dryden, &w->dryden, ws->airspeed_used, dt, out);
-    qs_wind_heading_to_world(w->mean_heading, out, ws->turbulence);
+    rotate_heading(ws->heading_cos, ws->heading_sin, out, ws->turbulence);
 }
 
 /* W(t) = mean + turbulence (held over the plant step) + gust(t). */

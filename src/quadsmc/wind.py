@@ -35,6 +35,11 @@ class WindSeries:
         return np.arange(self.samples.shape[1]) * self.dt
 
     @property
+    def airspeed_used(self) -> float:
+        """The airspeed the filters use, V = max(airspeed, v_min), as the core applies it."""
+        return float(lib.qs_dryden_airspeed(self.c_params, self.airspeed))
+
+    @property
     def components(self) -> tuple:
         return COMPONENTS if self.turbulence.rates else COMPONENTS[:3]
 
@@ -76,7 +81,7 @@ def statistics(series: WindSeries) -> Dict[str, Any]:
     """Per component: the standard's sigma and L, the measured sigma (root mean square over every
     run: the mean is known to be zero), the time constant and the airspeed used."""
     p = series.c_params
-    v_used = max(series.airspeed, p.v_min if p.v_min > 0 else 1.0)
+    v_used = series.airspeed_used
     lengths = {"u": p.L_u, "v": p.L_v, "w": p.L_w}
     out: Dict[str, Any] = {
         "standard": series.turbulence.standard, "airspeed_requested": series.airspeed,
@@ -100,7 +105,7 @@ def statistics(series: WindSeries) -> Dict[str, Any]:
 
 def analytic_psd_hz(series: WindSeries, component: int, f_hz: np.ndarray) -> np.ndarray:
     """One-sided PSD per Hz from the core's Phi(omega) per rad/s: S(f) = 2 pi Phi(2 pi f)."""
-    v_used = max(series.airspeed, series.c_params.v_min)
+    v_used = series.airspeed_used
     return np.array([2 * np.pi * lib.qs_dryden_psd(series.c_params, component, v_used,
                                                    2 * np.pi * f) for f in f_hz])
 
@@ -146,8 +151,8 @@ def plot_psd(path: str, series: WindSeries) -> None:
         ax.legend(loc="lower left", fontsize=8)
     axes[-1, 0].set_xlabel("frequency [Hz]  (dotted: fs/20, the aliasing limit of the checks)")
     std = series.turbulence.standard.upper()
-    fig.suptitle(f"Dryden turbulence, {std}, V = {max(series.airspeed, series.c_params.v_min):g}"
-                 f" m/s, dt = {series.dt:g} s", fontsize=10)
+    fig.suptitle(f"Dryden turbulence, {std}, V = {series.airspeed_used:g} m/s, "
+                 f"dt = {series.dt:g} s", fontsize=10)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=130, format="png")
