@@ -148,13 +148,13 @@ OPS = {
 # The sources OPS was counted from (sha256, first 12 hex digits). The script says which have
 # changed since, as the table must then be counted again for them.
 COUNTED_FROM = {
-    "native/src/sim.c": "2e5ba87fd3c0",
-    "native/src/plant.c": "b3d3fb51437a",
-    "native/src/controller.c": "3ae4c5b86095",
-    "native/src/ftsmc.c": "d0f34095e6c7",
-    "native/src/altitude.c": "05d58d5d8fe7",
-    "native/src/metrics.c": "4fb49fc59f69",
-    "native/src/wind.c": "e6e308488183",
+    "native/src/sim/sim.c": "2e5ba87fd3c0",
+    "native/src/sim/paper_plant.c": "b3d3fb51437a",
+    "native/src/flight/controller.c": "3ae4c5b86095",
+    "native/src/flight/ftsmc.c": "d0f34095e6c7",
+    "native/src/flight/altitude.c": "05d58d5d8fe7",
+    "native/src/sim/metrics.c": "4fb49fc59f69",
+    "native/src/sim/wind.c": "e6e308488183",
     "native/src/internal.h": "33a531fc245e",
     "src/quadsmc/scenarios/paper.toml": "8cc2fc9fd803",
 }

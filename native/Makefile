@@ -2,10 +2,11 @@
 # AddressSanitizer and UndefinedBehaviorSanitizer, and single precision (-DQS_USE_FLOAT).
 #   make -C native test
 CC ?= cc
-STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fno-math-errno -I.
-SANITIZE = -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -I. \
+STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fno-math-errno -Iinclude
+SANITIZE = -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -Iinclude \
            -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
-SOURCES = $(wildcard src/*.c)
+SOURCES = $(wildcard src/flight/*.c src/sim/*.c)
+HEADERS = $(wildcard include/*.h src/*.h src/*/*.h) tests/check.h
 TESTS = $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
 BIN = tests/bin
 
@@ -17,15 +18,15 @@ test: $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float)
 	  done; \
 	done
 
-$(BIN)/%: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
+$(BIN)/%: tests/%.c $(SOURCES) $(HEADERS)
 	@mkdir -p $(BIN)
 	$(CC) $(STRICT) -o $@ $< $(SOURCES) -lm -pthread
 
-$(BIN)/%-sanitize: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
+$(BIN)/%-sanitize: tests/%.c $(SOURCES) $(HEADERS)
 	@mkdir -p $(BIN)
 	$(CC) $(SANITIZE) -o $@ $< $(SOURCES) -lm -pthread
 
-$(BIN)/%-float: tests/%.c $(SOURCES) quadsmc.h quadsmc_config.h quadsmc_wind.h src/internal.h tests/check.h
+$(BIN)/%-float: tests/%.c $(SOURCES) $(HEADERS)
 	@mkdir -p $(BIN)
 	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(SOURCES) -lm -pthread
 

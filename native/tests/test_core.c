@@ -3,7 +3,7 @@
  * UndefinedBehaviorSanitizer, and once more in single precision (-DQS_USE_FLOAT). */
 #include <string.h>
 
-#include "../quadsmc.h"
+#include "quadsmc.h"
 #include "check.h"
 
 #ifdef QS_USE_FLOAT

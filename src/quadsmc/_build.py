@@ -1,4 +1,4 @@
-"""cffi build script: compiles native/src/*.c into the extension quadsmc._core.
+"""cffi build script: compiles native/src/*/*.c (flight and sim) into the extension quadsmc._core.
 
 The C declarations are read from the CFFI-BEGIN/CFFI-END regions of the public headers, so the
 header stays the single description of the API.
@@ -13,6 +13,7 @@ from cffi import FFI
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NATIVE = os.path.join(ROOT, "native")
+INCLUDE = os.path.join(NATIVE, "include")
 HEADERS = ["quadsmc_wind.h", "quadsmc.h"]  # dependency order
 
 
@@ -28,13 +29,13 @@ def cffi_declarations(path: str) -> str:
 
 ffibuilder = FFI()
 ffibuilder.cdef("typedef double qs_real;\n" + "".join(
-    cffi_declarations(os.path.join(NATIVE, h)) for h in HEADERS
-    if os.path.exists(os.path.join(NATIVE, h))))
+    cffi_declarations(os.path.join(INCLUDE, h)) for h in HEADERS))
 ffibuilder.set_source(
     "quadsmc._core",
     '#include "quadsmc.h"\n',
-    sources=sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(NATIVE, "src", "*.c"))),
-    include_dirs=[os.path.relpath(NATIVE, ROOT)],
+    sources=sorted(os.path.relpath(p, ROOT)
+                   for p in glob.glob(os.path.join(NATIVE, "src", "*", "*.c"))),
+    include_dirs=[os.path.relpath(INCLUDE, ROOT)],
     extra_compile_args=["-std=c99", "-O2", "-fno-math-errno", "-pthread"],
     extra_link_args=["-pthread"],
     libraries=["m"],

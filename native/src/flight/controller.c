@@ -1,7 +1,7 @@
 /* controller.c - the controller interface: altitude (eqs. 2-3), yaw (eq. 4) and a horizontal law,
  * FTSMC (eqs. 7-42) or the NTSMC cascade (eqs. 47-56), from one measurement to one input. */
 #include <string.h>
-#include "internal.h"
+#include "flight_internal.h"
 
 void qs_controller_reset(qs_controller_memory *memory)
 {

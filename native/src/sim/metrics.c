@@ -1,5 +1,5 @@
 /* metrics.c - streaming metrics: updated one sample at a time, so batch runs need no trajectory. */
-#include "internal.h"
+#include "sim_internal.h"
 
 void qs_axis_metrics_init(qs_axis_metrics *m, qs_real reference, qs_real initial_value)
 {

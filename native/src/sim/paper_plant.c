@@ -1,5 +1,5 @@
-/* plant.c - the quadrotor model of eq. (1) and the Table 1 disturbances. */
-#include "internal.h"
+/* paper_plant.c - the quadrotor model of eq. (1) and the Table 1 disturbances stepped over RK4. */
+#include "sim_internal.h"
 
 /* Drag acceleration from the air-relative velocity v_a = v - W (dryden.md): linear rotor drag
  * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis b3:
@@ -67,26 +67,6 @@ void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
     state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + accel_disturbance[3];
     state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + accel_disturbance[4];
     state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + accel_disturbance[5];
-}
-
-/* Table 1 disturbances Gamma_i = A_i sin(w_i t + phase_i), or their derivative of the given
- * order (0, 1 or 2), channel order x, y, z, theta, phi, psi. */
-void qs_sinusoids_eval(const qs_sinusoids *d, qs_real t, int derivative, qs_real out[6])
-{
-    int i;
-    for (i = 0; i < 6; ++i) {
-        const qs_real w = d->omega[i];
-        const qs_real arg = w * t + d->phase[i];
-        if (d->amplitude[i] == 0) {
-            out[i] = 0;
-            continue;
-        }
-        switch (derivative) {
-        case 0: out[i] = d->amplitude[i] * QS_SIN(arg); break;
-        case 1: out[i] = d->amplitude[i] * w * QS_COS(arg); break;
-        default: out[i] = -d->amplitude[i] * w * w * QS_SIN(arg); break;
-        }
-    }
 }
 
 static void stepper_sync(qs_sinusoid_stepper *st, const qs_sinusoids *d)

@@ -1,7 +1,7 @@
 /* sim.c - the sampled-data loop: the controller at its own rate with a zero-order hold, the plant
  * by fixed-step RK4 with an integer number of substeps per control period, every step recorded
  * (or every record_every-th) and the streaming metrics updated. */
-#include "internal.h"
+#include "sim_internal.h"
 
 static int is_finite(qs_real v)
 {

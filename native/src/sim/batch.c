@@ -3,7 +3,7 @@
  * same for any thread count and the same as N single runs. */
 #include <pthread.h>
 
-#include "internal.h"
+#include "sim_internal.h"
 
 typedef struct {
     const qs_scenario *scenarios;

@@ -1,5 +1,5 @@
 /* ntsmc.c - the non-singular terminal sliding mode law of Feng, Yu and Man (2002), eqs. (43)-(56). */
-#include "internal.h"
+#include "flight_internal.h"
 
 /* eqs. (44), (46): for e_ddot = f + b v + disturbance, the law
  *   v = -(1/b) (f + beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sgn(s)),

@@ -1,5 +1,5 @@
 /* altitude.c - the altitude law (eqs. 2, 3, 20) and the yaw law (eq. 4). */
-#include "internal.h"
+#include "flight_internal.h"
 
 /* eq. (3) with the two gains of Table 1, and eq. (20) in its consistent form: with the nominal
  * z_ddot = r (eq. 5c), r_dot = -k_z1 r - k_z2 z_dot and r_ddot = -k_z1 r_dot - k_z2 r. */

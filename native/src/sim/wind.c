@@ -1,6 +1,6 @@
 /* wind.c - the wind the vehicle flies in: mean wind, Dryden turbulence (dryden.c) and the 1-cosine
  * gust, in the world frame, and a generator of turbulence series for `quadsmc wind`. */
-#include "internal.h"
+#include "sim_internal.h"
 
 /* (u, v, w) along the heading, across it to the left and up, to world axes. */
 static void rotate_heading(qs_real c, qs_real s, const qs_real uvw[3], qs_real world[3])

@@ -1,5 +1,5 @@
 /* ftsmc.c - the fixed-time sliding mode controller of the horizontal channels, eqs. (7)-(42). */
-#include "internal.h"
+#include "flight_internal.h"
 
 /* eq. (26)/(41): s_dot = -k1 sgn s - k2 |s|^alpha sgn s - k3 |s|^gamma sgn s - k4 (s or y). */
 qs_real qs_ftsmc_reaching_law(const qs_ftsmc_channel *c, qs_real s, qs_real k4_argument)
