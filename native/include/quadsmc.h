@@ -21,6 +21,8 @@
 #include <stddef.h>
 #include "quadsmc_config.h"
 #include "quadsmc_wind.h"
+#include "quadsmc_flight.h"
+#include "quadsmc_rigid_body.h"
 
 
 #ifdef __cplusplus

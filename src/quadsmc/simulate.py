@@ -14,6 +14,15 @@ CONTROLS = ("u", "tau_theta", "tau_phi", "tau_psi")
 AXIS_METRICS = ("iae", "ise", "itae", "rmse", "settling_time_2pct", "settling_time_5pct",
                 "overshoot_pct", "final_error")
 CONTROL_METRICS = ("effort", "total_variation", "sign_changes_per_s")
+SETTLING_HOLD_S = 1.0  # s: a settling time counts only when the band was then held this long
+
+
+def settled_and_held(settling_time: Optional[float], t_end: float,
+                     hold: float = SETTLING_HOLD_S) -> bool:
+    """Whether an axis settled for good: its settling time (the standard definition: the first
+    sample after the last one outside the band; None when never) is at least `hold` seconds before
+    the end of the flight t_end, so the band was held that long (docs/conventions.md)."""
+    return settling_time is not None and settling_time <= t_end - hold
 
 
 @dataclass(frozen=True)
