@@ -168,7 +168,7 @@ typedef struct {
     qs_real y_d;    /* m */
     qs_real z_d;    /* m */
     qs_real psi_d;  /* rad */
-} qs_reference;
+} qs_set_points;
 
 /* Everything a controller may know. */
 typedef struct {
@@ -178,7 +178,7 @@ typedef struct {
     qs_yaw_params yaw;
     qs_ftsmc_params ftsmc;
     qs_ntsmc_params ntsmc;
-    qs_reference reference;
+    qs_set_points reference;  /* replaced by the scenario's qs_reference in round 2 */
     qs_sinusoids disturbance;    /* the disturbances, read only by feed-forward and literal modes */
 } qs_controller_params;
 

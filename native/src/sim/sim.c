@@ -82,7 +82,7 @@ static int input_status(const qs_real input[4])
 
 static void metrics_init(qs_run_metrics *m, const qs_scenario *sc)
 {
-    const qs_reference *ref = &sc->controller.reference;
+    const qs_set_points *ref = &sc->controller.reference;
     const qs_real *x0 = sc->sim.state0;
     qs_axis_metrics_init(&m->x, ref->x_d, x0[QS_X]);
     qs_axis_metrics_init(&m->y, ref->y_d, x0[QS_Y]);
