@@ -1,27 +1,27 @@
-"""quadsmc against RotorPy, side by side in one process (issue: "At least 1,000 times RotorPy's
-steps per second, measured side by side"). Prints figures; asserts nothing; not part of the tests.
+"""quadsmc against RotorPy on the same physics and the same flight, side by side in one process
+(issue: "at least 2,000 times RotorPy's steps per second, measured side by side in one run, with
+where RotorPy's time goes"). Prints figures; asserts nothing; not part of the tests.
 
     pip install rotorpy     # the optional comparison; without it this script says so, exits 0
     python benchmarks/bench_rotorpy.py [--json] [--duration S] [--repeats N]
 
-The two flights, made as alike as the two simulators allow:
+The one flight, flown by both: RotorPy 3.0.0's Crazyflie (its parameters; the rigid body with
+rotor drag and induced inflow, motor lag and rotor-speed limits) with SE3Control and RotorPy's
+gains on ThreeDCircularTraj (radius 1 m, 0.2 Hz, 1 m up: the preset crazyflie-circle), starting at
+rest on the circle with the rotors at hover speed, no wind, controller and plant at 1 kHz, 30 s.
 
-  quadsmc  the paper scenario ("paper", FTSMC): 30 s at 1 kHz, 30,000 RK4 plant steps, the
-           controller every step, every step recorded (record_every=1) and the streaming metrics
-           updated; median wall time of --repeats runs (default 20).
-  RotorPy  its own Environment/simulate API: Multirotor(crazyflie quad_params) with its default
-           settings (aero=True, motor dynamics, RK45), SE3Control(crazyflie quad_params),
-           HoverTraj at the paper's set-point (6, 6, 4) m with yaw 0, NoWind, sim_rate=1000
-           (dt = 1 ms), terminate=False so it flies the whole 30 s, no plots or animation.
-           Initial state as the paper's: position (1, 1, 0.1) m, velocity (0.1, 0.1, 0.1) m/s,
-           roll = pitch = yaw = 0.1 rad, body rates 0, rotors at the crazyflie hover speed.
-           One timed run (it takes about a minute); if a 1 s probe predicts more than
-           --max-seconds for the whole flight, a 5 s flight is timed instead and the figure is
-           steps/s of that shorter flight (printed as such).
+  quadsmc  `crazyflie-circle` with --controller se3 and mixer.saturation = "clip" (RotorPy's
+           allocation), the plant by RK4 at 1 kHz, every step recorded (52 doubles) and the
+           streaming metrics updated; median wall time of --repeats runs (default 20).
+  RotorPy  Multirotor(crazyflie quad_params, cmd_motor_speeds, aero=True, its default RK45),
+           SE3Control, the trajectory above, NoWind, Environment at sim_rate = 1000 with
+           terminate=False, no plots or animation. One timed run (about a minute); if a 1 s probe
+           predicts more than --max-seconds for the whole flight, a 5 s flight is timed instead.
 
 Steps per second = plant steps simulated / wall seconds of the whole run call (quadsmc: core.run;
-RotorPy: Environment.run, which includes its per-step sensors and its history bookkeeping, as its
-users pay them).
+RotorPy: Environment.run, with the per-step sensors and the history its users pay for). The two
+trajectories are compared too: they agree to the accuracy of RotorPy's default integrator
+(tests/test_rotorpy_crosscheck.py holds the same physics to 1e-11 m against tight integration).
 """
 from __future__ import annotations
 
@@ -34,38 +34,51 @@ import time
 
 import numpy as np
 
+from quadsmc.bench import machine, package_version
+
 import quadsmc
 
-SET_POINT = (6.0, 6.0, 4.0)         # x_d, y_d, z_d of the paper scenario
-INITIAL_POSITION = (1.0, 1.0, 0.1)  # the paper's x0, y0, z0
-INITIAL_VELOCITY = (0.1, 0.1, 0.1)
-INITIAL_ANGLES = (0.1, 0.1, 0.1)    # roll phi, pitch theta, yaw psi (rad)
+SCENARIO = "crazyflie-circle"
 RATE_HZ = 1000.0
+CENTER, RADIUS, FREQ = (0.0, 0.0, 1.0), (1.0, 1.0, 0.0), (0.2, 0.2, 0.0)
 
 
-def time_quadsmc(repeats: int) -> dict:
-    """Median wall time of the paper FTSMC run (30 s at 1 kHz, every step recorded)."""
-    from quadsmc.bench import single_run
-    r = single_run(repeats)
-    return {"steps": r["steps"], "wall_s": r["seconds"], "wall_s_min": r["seconds_min"],
-            "wall_s_max": r["seconds_max"], "repeats": repeats, "steps_per_s": r["steps_per_s"]}
+def quadsmc_scenario(duration: float):
+    return quadsmc.load_scenario(SCENARIO, {"sim.duration": duration, "mixer.saturation": "clip",
+                                            "sim.control_rate_hz": RATE_HZ, "sim.substeps": 1})
+
+
+def time_quadsmc(repeats: int, duration: float) -> dict:
+    """Median wall time of the flight in the core, every step recorded."""
+    import statistics
+    from quadsmc import core
+    c = core.to_c(quadsmc_scenario(duration), "se3")
+    core.run(c, 1)   # warm-up
+    times, steps = [], 0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        _, summary = core.run(c, 1)
+        times.append(time.perf_counter() - start)
+        steps = int(summary.n_steps)
+    median = statistics.median(times)
+    return {"steps": steps, "wall_s": median, "wall_s_min": min(times), "wall_s_max": max(times),
+            "repeats": repeats, "steps_per_s": steps / median}
 
 
 def rotorpy_environment(rotorpy_modules):
     """The RotorPy flight described in the module docstring, as a fresh Environment."""
-    from scipy.spatial.transform import Rotation
-    env_mod, multirotor, params, control, hover, winds = rotorpy_modules
+    env_mod, multirotor, params, control, circle, winds = rotorpy_modules
     quad_params = params.quad_params
-    # RotorPy's default initial rotor speed is the crazyflie hover speed sqrt(m g / (4 k_eta)).
     hover_speed = float(np.sqrt(quad_params["mass"] * 9.81 / (4 * quad_params["k_eta"])))
-    x0 = {"x": np.array(INITIAL_POSITION), "v": np.array(INITIAL_VELOCITY),
-          "q": Rotation.from_euler("xyz", INITIAL_ANGLES).as_quat(),  # [i, j, k, w]
-          "w": np.zeros(3), "wind": np.zeros(3),
+    trajectory = circle.ThreeDCircularTraj(center=np.array(CENTER), radius=np.array(RADIUS),
+                                           freq=np.array(FREQ))
+    x0 = {"x": np.array(trajectory.update(0.0)["x"], dtype=float), "v": np.zeros(3),
+          "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3), "wind": np.zeros(3),
           "rotor_speeds": np.full(quad_params["num_rotors"], hover_speed)}
-    return env_mod.Environment(vehicle=multirotor.Multirotor(quad_params, initial_state=x0),
-                               controller=control.SE3Control(quad_params),
-                               trajectory=hover.HoverTraj(x0=np.array(SET_POINT)),
-                               wind_profile=winds.NoWind(),
+    vehicle = multirotor.Multirotor(quad_params, initial_state=x0,
+                                    control_abstraction="cmd_motor_speeds", aero=True)
+    return env_mod.Environment(vehicle=vehicle, controller=control.SE3Control(quad_params),
+                               trajectory=trajectory, wind_profile=winds.NoWind(),
                                sim_rate=RATE_HZ)
 
 
@@ -76,10 +89,17 @@ def run_rotorpy(env, duration: float) -> dict:
                      verbose=False)
     wall = time.perf_counter() - start
     steps = len(result["time"]) - 1
-    final = result["state"]["x"][-1]
     return {"duration_s": duration, "steps": steps, "wall_s": wall, "steps_per_s": steps / wall,
-            "exit": str(result["exit"].value),
-            "final_position_error_m": float(np.linalg.norm(final - np.array(SET_POINT)))}
+            "exit": str(result["exit"].value), "x": result["state"]["x"]}
+
+
+def same_flight(rotorpy_x: np.ndarray, duration: float) -> dict:
+    """How far quadsmc's flight is from RotorPy's (its default integrator) over the flight."""
+    res = quadsmc.simulate(quadsmc_scenario(duration), "se3", record_every=1)
+    ours = np.column_stack([res.column(a) for a in "xyz"])
+    n = min(len(ours), len(rotorpy_x))
+    return {"max_position_difference_m": float(np.abs(ours[:n] - rotorpy_x[:n]).max()),
+            "samples": n}
 
 
 def probe_rotorpy(rotorpy_modules, duration: float = 1.0) -> dict:
@@ -130,47 +150,38 @@ def import_rotorpy():
         import rotorpy  # noqa: F401
         from rotorpy import environments
         from rotorpy.controllers import quadrotor_control
-        from rotorpy.trajectories import hover_traj
+        from rotorpy.trajectories import circular_traj
         from rotorpy.vehicles import crazyflie_params, multirotor
         from rotorpy.wind import default_winds
     except ImportError as exc:
         return None, str(exc)
-    return (environments, multirotor, crazyflie_params, quadrotor_control, hover_traj,
+    return (environments, multirotor, crazyflie_params, quadrotor_control, circular_traj,
             default_winds), None
 
 
 def rotorpy_version() -> str:
-    try:
-        from importlib.metadata import version
-        return version("rotorpy")
-    except Exception:  # pragma: no cover - metadata missing
-        return "unknown"
+    return package_version("rotorpy", "unknown")
 
 
 DIFFERENCES = (
-    "Not the same work per step. RotorPy (pure Python + NumPy/SciPy) integrates a 20-state "
-    "rigid-body model (position, velocity, unit quaternion, body rates, wind, 4 rotor speeds; "
-    "inertia tensor with gyroscopic coupling, first-order motor lag, rotor thrust k_eta w^2, rotor "
-    "drag and induced-inflow aero terms) by calling scipy.integrate.solve_ivp (adaptive RK45, "
-    "rtol 1e-3) afresh for every 1 ms step: {evals:.2f} derivative evaluations per step (2 to "
-    "start solve_ivp and pick its first step, 6 for one RK45 step), each building dicts, a "
-    "scipy Rotation and small NumPy arrays, plus one more evaluation for the IMU; around it "
-    "each step it runs SE3Control (geometric attitude "
-    "control and motor-speed allocation), a noisy mocap measurement, two IMU measurements, a null "
-    "estimator, safety checks, and keeps every state/control/sensor dict in Python lists. "
-    "quadsmc (C99) integrates the 12-state Euler-angle model of the paper's eq. (1) (thrust and "
-    "torques act directly, no motor dynamics, no inertia tensor) by fixed-step RK4 (4 "
-    "evaluations), with the six Table 1 sinusoidal disturbances, runs the FTSMC law and the "
-    "altitude and yaw laws, records 32 doubles per step into a NumPy buffer and updates its "
-    "streaming metrics. Same set-point, initial state and rate; different vehicle (RotorPy's "
-    "30 g crazyflie vs the paper's 1 kg point model) and controller.")
+    "The same physics (the 20-state rigid body: position, velocity, unit quaternion, body rates, "
+    "wind, 4 rotor speeds; inertia with gyroscopic coupling, first-order motor lag, thrust k_eta "
+    "w^2, rotor drag and induced inflow), the same controller (SE3Control, RotorPy's gains) and "
+    "allocation (clipped), the same trajectory and rate. What differs is how each step is done. "
+    "RotorPy (Python + NumPy/SciPy) calls scipy.integrate.solve_ivp (adaptive RK45, rtol 1e-3) "
+    "afresh for every 1 ms step: {evals:.2f} derivative evaluations per step, each building "
+    "dicts, a scipy Rotation and small NumPy arrays, plus one more for the IMU; around it each "
+    "step it runs SE3Control, a noisy mocap measurement, two IMU measurements, a null estimator, "
+    "safety checks, and keeps every state/control/sensor dict in Python lists. quadsmc (C99) "
+    "takes one fixed RK4 step (4 evaluations), runs the same law and mixer, records 52 doubles "
+    "per step into a NumPy buffer and updates its streaming metrics.")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     ap.add_argument("--repeats", type=int, default=20, help="quadsmc runs to take the median of")
-    ap.add_argument("--duration", type=float, default=30.0, help="RotorPy flight length, s")
+    ap.add_argument("--duration", type=float, default=30.0, help="flight length, s")
     ap.add_argument("--max-seconds", type=float, default=150.0,
                     help="if RotorPy's projected wall time exceeds this, fly 5 s instead")
     args = ap.parse_args(argv)
@@ -185,11 +196,11 @@ def main(argv=None) -> int:
             print(message)
         return 0
 
-    machine = {"machine": platform.machine(), "processor": _cpu_model(),
+    host = {"machine": platform.machine(), "processor": machine()["processor"],
                "cores": os.cpu_count(), "python": platform.python_version(),
-               "numpy": np.__version__, "scipy": _version("scipy"),
+               "numpy": np.__version__, "scipy": package_version("scipy"),
                "rotorpy": rotorpy_version(), "quadsmc": getattr(quadsmc, "__version__", "?")}
-    q = time_quadsmc(args.repeats)
+    q = time_quadsmc(args.repeats, args.duration)
     probe = probe_rotorpy(modules)
     duration = args.duration
     scaled_note = None
@@ -200,29 +211,33 @@ def main(argv=None) -> int:
                        "steps/s stands for the whole flight")
         duration = 5.0
     r = run_rotorpy(rotorpy_environment(modules), duration)
+    agreement = same_flight(r.pop("x"), duration)
     ratio = q["steps_per_s"] / r["steps_per_s"]
     differences = DIFFERENCES.format(evals=probe["derivative_evaluations_per_step_solve_ivp"])
-    out = {"machine": machine, "quadsmc": q, "rotorpy": r, "rotorpy_probe": probe,
-           "ratio_quadsmc_over_rotorpy": ratio, "target_ratio": 1000.0,
+    out = {"machine": host, "quadsmc": q, "rotorpy": r, "rotorpy_probe": probe,
+           "same_flight": agreement, "ratio_quadsmc_over_rotorpy": ratio, "target_ratio": 2000.0,
            "scaled": scaled_note, "differences": differences}
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
 
-    print(f"machine: {machine['processor']}, {machine['cores']} cores, Python "
-          f"{machine['python']}, NumPy {machine['numpy']}, SciPy {machine['scipy']}, "
-          f"RotorPy {machine['rotorpy']}")
-    print(f"quadsmc  paper FTSMC, 30 s at 1 kHz, every step recorded: {q['steps']} steps in "
+    print(f"machine: {host['processor']}, {host['cores']} cores, Python "
+          f"{host['python']}, NumPy {host['numpy']}, SciPy {host['scipy']}, "
+          f"RotorPy {host['rotorpy']}")
+    print(f"quadsmc  {SCENARIO} (rigid body, SE(3), clip), {args.duration:g} s at 1 kHz, every "
+          f"step recorded: {q['steps']} steps in "
           f"{1e3 * q['wall_s']:.2f} ms (median of {q['repeats']}; min {1e3 * q['wall_s_min']:.2f}, "
           f"max {1e3 * q['wall_s_max']:.2f}) = {q['steps_per_s']:,.0f} steps/s")
-    print(f"RotorPy  crazyflie + SE3Control, HoverTraj to {SET_POINT}, NoWind, {duration:g} s at "
+    print(f"RotorPy  crazyflie + SE3Control on ThreeDCircularTraj, NoWind, {duration:g} s at "
           f"1 kHz: {r['steps']} steps in {r['wall_s']:.2f} s (one run) = "
-          f"{r['steps_per_s']:,.1f} steps/s; exit: {r['exit']}; final position error "
-          f"{r['final_position_error_m']:.3f} m")
+          f"{r['steps_per_s']:,.1f} steps/s; exit: {r['exit']}")
+    print(f"same     the two flights differ by at most "
+          f"{1e3 * agreement['max_position_difference_m']:.3g} mm in position (RotorPy's default "
+          "RK45 against quadsmc's RK4)")
     if scaled_note:
         print(f"         note: {scaled_note}")
     print(f"ratio    quadsmc / RotorPy = {ratio:,.0f}x steps per second "
-          f"(target: at least 1,000x) -> {'met' if ratio >= 1000 else 'NOT met'}")
+          f"(target: at least 2,000x) -> {'met' if ratio >= 2000 else 'NOT met'}")
     print(f"RotorPy  1 s instrumented probe ({probe['steps_per_s_instrumented']:.0f} steps/s "
           f"with the wrappers): solve_ivp made "
           f"{probe['derivative_evaluations_per_step_solve_ivp']:.2f} derivative evaluations per "
@@ -231,25 +246,6 @@ def main(argv=None) -> int:
         print(f"           {100 * share:5.1f}%  {name}")
     print("differs: " + differences)
     return 0
-
-
-def _version(name: str) -> str:
-    try:
-        from importlib.metadata import version
-        return version(name)
-    except Exception:
-        return "?"
-
-
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 if __name__ == "__main__":

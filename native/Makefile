@@ -11,7 +11,9 @@ TESTS = $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
 BIN = tests/bin
 
 .PHONY: test clean
-test: $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float)
+# first the libraries (the flight code compiled alone, with only the flight headers, as for a
+# microcontroller), then the tests
+test: lib $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float)
 	@set -e; for t in $(TESTS); do \
 	  for v in "" -sanitize -float; do \
 	    echo "== $$t$$v"; ./$(BIN)/$$t$$v; \
@@ -31,4 +33,69 @@ $(BIN)/%-float: tests/%.c $(SOURCES) $(HEADERS)
 	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(SOURCES) -lm -pthread
 
 clean:
-	rm -rf $(BIN)
+	rm -rf $(BIN) $(BUILD)
+
+# --- Libraries for C users (README.md, "From C") -----------------------------------------------
+#   make -C native lib                     build/host/libquadsmc.a (flight + simulation) and
+#                                          build/host/libquadsmc_flight.a (flight code alone)
+#   make -C native install PREFIX=DIR      both libraries in DIR/lib, the headers in DIR/include
+#   make -C native cortex-m4f              build/cortex-m4f/libquadsmc_flight.a for a Cortex-M4F
+# The flight code (src/flight) is compiled with only the flight headers on its include path (a
+# copy of FLIGHT_HEADERS in BUILD/flight-include), so that it cannot use a simulation
+# declaration (docs/embedded.md).
+PREFIX ?= /usr/local
+BUILD ?= build
+AR ?= ar
+FLIGHT_HEADERS = include/quadsmc_config.h include/quadsmc_reference.h include/quadsmc_flight.h \
+                 include/quadsmc_controller.h
+FLIGHT_SOURCES = $(wildcard src/flight/*.c)
+SIM_SOURCES = $(wildcard src/sim/*.c)
+PRIVATE_HEADERS = $(wildcard src/*.h src/*/*.h)
+LIB_CFLAGS = -std=c99 -O2 -fno-math-errno -Wall -Wextra -Werror -pedantic
+include cortex-m4f.mk
+
+HOST = $(BUILD)/host
+M4F = $(BUILD)/cortex-m4f
+FLIGHT_INCLUDE = $(BUILD)/flight-include
+HOST_FLIGHT_OBJECTS = $(patsubst src/flight/%.c,$(HOST)/flight/%.o,$(FLIGHT_SOURCES))
+HOST_SIM_OBJECTS = $(patsubst src/sim/%.c,$(HOST)/sim/%.o,$(SIM_SOURCES))
+M4F_FLIGHT_OBJECTS = $(patsubst src/flight/%.c,$(M4F)/flight/%.o,$(FLIGHT_SOURCES))
+
+.PHONY: lib install cortex-m4f flight-headers
+lib: $(HOST)/libquadsmc.a $(HOST)/libquadsmc_flight.a
+
+flight-headers: $(FLIGHT_INCLUDE)/.stamp
+$(FLIGHT_INCLUDE)/.stamp: $(FLIGHT_HEADERS)
+	@rm -rf $(FLIGHT_INCLUDE) && mkdir -p $(FLIGHT_INCLUDE)
+	cp $(FLIGHT_HEADERS) $(FLIGHT_INCLUDE)/
+	@touch $@
+
+$(HOST)/flight/%.o: src/flight/%.c $(FLIGHT_INCLUDE)/.stamp $(PRIVATE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(LIB_CFLAGS) -I$(FLIGHT_INCLUDE) -c -o $@ $<
+
+$(HOST)/sim/%.o: src/sim/%.c $(wildcard include/*.h) $(PRIVATE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(LIB_CFLAGS) -pthread -Iinclude -c -o $@ $<
+
+$(HOST)/libquadsmc_flight.a: $(HOST_FLIGHT_OBJECTS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(HOST)/libquadsmc.a: $(HOST_FLIGHT_OBJECTS) $(HOST_SIM_OBJECTS)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+install: lib
+	mkdir -p $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib
+	cp include/*.h $(DESTDIR)$(PREFIX)/include/
+	cp $(HOST)/libquadsmc.a $(HOST)/libquadsmc_flight.a $(DESTDIR)$(PREFIX)/lib/
+
+cortex-m4f: $(M4F)/libquadsmc_flight.a
+$(M4F)/flight/%.o: src/flight/%.c $(FLIGHT_INCLUDE)/.stamp $(PRIVATE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(CORTEX_M4F_CFLAGS) -I$(FLIGHT_INCLUDE) -c -o $@ $<
+
+$(M4F)/libquadsmc_flight.a: $(M4F_FLIGHT_OBJECTS)
+	@rm -f $@
+	$(ARM_AR) rcs $@ $^

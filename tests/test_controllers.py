@@ -49,13 +49,17 @@ def _error_terms(res, axis, torque=None, states=None):
     if torque is None:
         torque = res.column("tau_phi" if axis == "y" else "tau_theta")
     states = res.states if states is None else states
-    meas = ffi.new("qs_real[12]")
+    state_c = ffi.new("qs_real[12]")
+    meas = ffi.new("qs_measurement *")
+    setpoint = ffi.new("qs_setpoint *")
     out = ffi.new("qs_real[3]")
     terms = np.empty((len(states), 3))
     for k, (tk, state) in enumerate(zip(res.t, states)):
-        meas[0:12] = state.tolist()
-        lib.qs_ftsmc_error_derivatives(ffi.addressof(c.controller), tk, meas, torque[k], index,
-                                       out)
+        state_c[0:12] = state.tolist()
+        lib.qs_measurement_from_paper_state(state_c, 0, meas)
+        lib.qs_reference_eval(ffi.addressof(c.reference), tk, setpoint)
+        lib.qs_ftsmc_error_derivatives(ffi.addressof(c.controller), tk, meas, setpoint,
+                                       torque[k], index, out)
         terms[k] = out[0], out[1], out[2]
     return terms
 
@@ -124,7 +128,8 @@ def test_fixed_time_reaching_law_matches_exact_integral(s0):
     against T = integral from eps to |s0| of ds / (k1 + k2 s^a + k3 s^g + k4 s), and below the
     closed-form bound 1/(k2 (a-1)) + 1/(k3 (1-g)) (plus the k1 term that bounds any s0)."""
     sc = quadsmc.load_scenario("paper")
-    c = core.to_c(sc, "ftsmc").controller.ftsmc.y
+    owner = core.to_c(sc, "ftsmc")   # the cdata that owns the memory c points into
+    c = owner.controller.ftsmc.y
     eps = 1e-2 * s0
     exact = _exact_reaching_time(c, s0, eps)
     simulated = _simulated_reaching_time(ffi.addressof(c), s0, eps, horizon=exact)
@@ -135,7 +140,8 @@ def test_fixed_time_reaching_law_matches_exact_integral(s0):
 
 def test_reaching_time_is_bounded_uniformly():
     """Fixed time: T(s0) saturates as s0 grows (the k2 |s|^alpha term)."""
-    c = core.to_c(quadsmc.load_scenario("paper"), "ftsmc").controller.ftsmc.y
+    owner = core.to_c(quadsmc.load_scenario("paper"), "ftsmc")
+    c = owner.controller.ftsmc.y
     times = [_exact_reaching_time(c, s0) for s0 in (1e2, 1e4, 1e6, 1e8)]
     assert all(b > a for a, b in zip(times, times[1:]))
     increments = np.diff(times)
@@ -228,3 +234,93 @@ def test_thrust_domain_guard():
     res = quadsmc.simulate(sc, "ftsmc")
     assert res.failure is not None and "g + r" in res.failure.cause
     assert res.failure.time == 0.0
+
+
+# --- the laws for references (issue 9): derivatives by finite differences along tracking flights
+# on the paper's plant, without disturbances, from rest at (circle) or 0.3 m off (polynomial) the
+# reference's start, so that the flights carry a transient as well as the tracking. x/pitch
+# flights keep y at rest (phi = 0), where the design model of eq. (30) is exact; y/roll's model
+# (5b) is exact whatever theta.
+
+_REST = {f"initial.{k}": 0.0 for k in ("theta", "phi", "psi", "x_dot", "y_dot", "z_dot")}
+
+
+def _circle(radius):
+    return {"plant.model": "paper", "reference.kind": "circle",
+            "reference.center": [0.0, 0.0, 1.0], "reference.radius": radius,
+            "reference.freq": [0.2, 0.2, 0.3], "initial.x": radius[0], "initial.y": 0.0,
+            "initial.z": 1.0, "sim.duration": 12.0, **_REST}
+
+
+def _polynomial(points):
+    return {"plant.model": "paper", "reference.kind": "polynomial", "reference.waypoints": points,
+            "reference.segment_times": [3.0] * (len(points) - 1),
+            "initial.x": points[0][0] + 0.3, "initial.y": points[0][1] + 0.3 * (points[1][1] != 0),
+            "initial.z": points[0][2],
+            "sim.duration": 3.0 * (len(points) - 1) - 0.1, **_REST}   # the snap jumps at the end
+
+
+TRACKING_FLIGHTS = {
+    "circle": _circle([1.0, 1.0, 0.3]),
+    "circle-x": _circle([1.0, 0.0, 0.3]),
+    "polynomial": _polynomial([[0.0, 0.0, 1.0], [1.0, 0.5, 1.5], [2.0, -0.5, 1.0],
+                               [3.0, 0.0, 1.2]]),
+    "polynomial-x": _polynomial([[0.0, 0.0, 1.0], [1.0, 0.0, 1.5], [2.0, 0.0, 1.0],
+                                 [3.0, 0.0, 1.2]]),
+}
+
+
+@pytest.fixture(scope="module")
+def tracking_flights():
+    return {name: quadsmc.simulate(_nominal(**o), "ftsmc") for name, o in TRACKING_FLIGHTS.items()}
+
+
+@pytest.mark.parametrize("flight", ["circle", "polynomial"])
+@pytest.mark.parametrize("name,derivative", [("r", "r_dot"), ("r_dot", "r_ddot")])
+def test_tracking_r_derivatives_match_finite_differences(tracking_flights, flight, name,
+                                                         derivative):
+    """eq. (20) for a reference: r = z_d_ddot - k_z1 (z_dot - z_d_dot) - k_z2 (z - z_d), and r_dot,
+    r_ddot with the reference's jerk and snap, are the derivatives of r and r_dot along flights
+    whose z_d moves (a vertical sinusoid, a polynomial)."""
+    res = tracking_flights[flight]
+    assert res.ok and np.ptp(res.column("z_d")) > 0.3
+    fd = _central_difference(res.t, res.column(name))
+    assert _relative_mismatch(fd, res.column(derivative)[1:-1]) < 5e-3
+
+
+@pytest.mark.parametrize("flight,axis", [("circle", "y"), ("polynomial", "y"),
+                                         ("circle-x", "x"), ("polynomial-x", "x")])
+def test_tracking_error_derivatives_match_finite_differences(tracking_flights, flight, axis):
+    """E = nu_dot + nu on the tracking error eps = p - p_d (nu = eps_dot + k eps), its E_dot with
+    the reference's jerk and E_ddot with its snap: each the derivative of the one before along
+    tracking flights (E_ddot under the torque held over each tick)."""
+    res = tracking_flights[flight]
+    assert res.ok
+    if axis == "x":
+        assert np.max(np.abs(res.column("phi"))) == 0.0   # the flight the x model is exact on
+    terms = _error_terms(res, axis)
+    t = res.t
+    # one tick apart against the trapezoidal mean of the derivative at its two ends: the sgn of
+    # the reaching law flips the torque from tick to tick once sliding, so E_dot (through the
+    # angle rate) zigzags at the tick, and a central difference over two ticks would average that
+    assert _relative_mismatch(np.diff(terms[:, 0]) / np.diff(t),
+                              0.5 * (terms[:-1, 1] + terms[1:, 1])) < 2e-3
+    torque = res.column("tau_phi" if axis == "y" else "tau_theta")
+    held_end = _error_terms(res, axis, torque=torque[:-1], states=res.states[1:])
+    fd = np.diff(terms[:, 1]) / np.diff(t)
+    assert _relative_mismatch(fd, 0.5 * (terms[:-1, 2] + held_end[:, 2])) < 2e-3
+    np.testing.assert_array_equal(terms[:, 0], res.column(f"e_{axis}"))
+
+
+def test_tracking_error_is_the_tracking_one(tracking_flights):
+    """E is built from eps = y - y_d and the reference's acceleration: at a sample,
+    E = ((g + r) tan(phi) - y_d_ddot) + (eps_dot + k eps) + k eps_dot, computed here from the
+    record and the circle's closed form (y_d = sin(2 pi 0.2 t))."""
+    res = tracking_flights["circle"]
+    k, w = res.scenario.ftsmc.k_y, 2 * math.pi * 0.2
+    t = res.t
+    eps = res.column("y") - np.sin(w * t)
+    eps_dot = res.column("y_dot") - w * np.cos(w * t)
+    accel = (res.scenario.model.g + res.column("r")) * np.tan(res.column("phi"))
+    expected = (accel + w * w * np.sin(w * t)) + (eps_dot + k * eps) + k * eps_dot
+    np.testing.assert_allclose(res.column("e_y"), expected, rtol=0, atol=1e-12)

@@ -22,10 +22,11 @@ def axis_metrics(t, values, reference, initial_value):
     lib.qs_axis_metrics_init(m, reference, initial_value)
     update = lib.qs_axis_metrics_update
     for tk, vk in zip(t.tolist(), values.tolist()):
-        update(m, tk, vk)
+        update(m, tk, vk, reference)
     lib.qs_axis_metrics_finish(m, out)
     return {k: getattr(out, k) for k in ("iae", "ise", "itae", "rmse", "settling_time_2pct",
-                                         "settling_time_5pct", "overshoot_pct", "final_error")}
+                                         "settling_time_5pct", "overshoot_pct", "final_error",
+                                         "max_abs_error")}
 
 
 def control_metrics(t, values, offset=0.0):

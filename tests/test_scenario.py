@@ -36,7 +36,11 @@ def nominal():
 # --------------------------------------------------------------------------- presets
 
 def test_preset_names():
-    assert preset_names() == ["paper", "paper-dryden", "paper-gust", "paper-nominal"]
+    assert preset_names() == ["crazyflie-circle", "crazyflie-figure8", "crazyflie-hover-wind",
+                              "hummingbird-circle", "hummingbird-figure8-wind",
+                              "hummingbird-lissajous", "hummingbird-minsnap", "paper",
+                              "paper-crazyflie", "paper-dryden", "paper-gust",
+                              "paper-hummingbird", "paper-nominal"]
 
 
 @pytest.mark.parametrize("name", ["paper", "paper-dryden", "paper-gust", "paper-nominal"])
@@ -100,10 +104,18 @@ def test_paper_choices_where_table_1_is_silent(paper):
 
 
 def test_paper_equals_the_dataclass_defaults(paper):
-    """The defaults are the paper; the controller's model resolves to the plant's m and g."""
-    from quadsmc.params import Model
+    """The defaults are the paper; the controller's model resolves to the plant's m and g, the
+    SE(3) attitude gains to the vehicle preset's (RotorPy's for the Crazyflie), and so does the
+    PID's time scale; the super-twisting bounds to the paper plant's (its gains, 0, are derived
+    from them)."""
+    import dataclasses
+    from quadsmc.params import Model, Pid, Se3, Sta
+    from quadsmc.vehicles import VEHICLES, px4_time_scale
+    sta = dataclasses.replace(Sta(), L_position=0.5, L_attitude=50.0)
     assert paper == Scenario(name="paper", description=paper.description,
-                             model=Model(m=paper.plant.m, g=paper.plant.g))
+                             model=Model(m=paper.plant.m, g=paper.plant.g),
+                             se3=dataclasses.replace(Se3(), kp_attitude=310.0, kd_attitude=57.0),
+                             pid=Pid(time_scale=px4_time_scale(VEHICLES["crazyflie"])), sta=sta)
 
 
 def test_model_follows_the_plant_at_load_and_stays_nominal_after():
@@ -368,4 +380,142 @@ def test_with_values_rejects_what_load_scenario_rejects(values):
         with_values(base, values)
     with pytest.raises(ScenarioError) as full:
         load_scenario(base, values)
+    assert str(fast.value) == str(full.value)
+
+
+# --------------------------------------------------------------------------- issue 7: the API
+
+from quadsmc.params import Noise, Plant, Sim  # noqa: E402
+
+
+@pytest.mark.parametrize("build,words", [
+    (lambda p: p.replace(sim=Sim(duration=-1.0)), ["sim.duration", "-1.0", "> 0"]),
+    (lambda p: p.replace(sim=Sim(substeps=0)), ["sim.substeps", "0"]),
+    (lambda p: p.replace(sim=Sim(duration=1.0005)), ["sim.duration", "control periods"]),
+    (lambda p: p.replace(plant=Plant(m=float("nan"))), ["plant.m", "nan"]),
+    (lambda p: p.replace(plant="heavy"), ["plant", "must be a table"]),
+    (lambda p: p.replace(noise=Noise(position_std=(0.1, 0.1))), ["noise.position_std"]),
+    (lambda p: p.replace(name=3), ["name", "string"]),
+    (lambda p: Scenario(sim=Sim(control_rate_hz=0.0)), ["sim.control_rate_hz"]),
+    (lambda p: dataclasses.replace(p, ntsmc=dataclasses.replace(p.ntsmc, p_x=1.0)),
+     ["ntsmc.p_x", "p/q"]),
+], ids=["duration", "substeps", "periods", "nan", "not-a-table", "vector", "name", "rate",
+        "cross-field"])
+def test_simulate_validates_a_scenario_built_without_load_scenario(paper, build, words):
+    """Whatever path built the Scenario, simulate() validates it: one ScenarioError naming the
+    key, never the core's "this is a bug" RuntimeError."""
+    with pytest.raises(ScenarioError) as info:
+        quadsmc.simulate(build(paper), "ftsmc")
+    message = str(info.value)
+    assert "\n" not in message and "bug" not in message
+    for word in words:
+        assert word in message, (word, message)
+
+
+def test_simulate_accepts_a_valid_scenario_built_by_hand(paper):
+    built = Scenario(name="paper", description=paper.description)  # model.m = 0: the plant's
+    result = quadsmc.simulate(built.replace(sim=Sim(duration=0.5)), "ftsmc")
+    assert result.scenario.model.m == built.plant.m
+    assert result.ok and len(result.t) == 501
+
+
+@pytest.mark.parametrize("kwargs,words", [
+    ({"controller": "lqr"}, ["controller", "'lqr'", "'ftsmc'"]),
+    ({"controller": None}, ["controller"]),
+    ({"record_every": -1}, ["record_every", "-1", ">= 0"]),
+    ({"record_every": 1.5}, ["record_every", "1.5"]),
+    ({"record_every": True}, ["record_every", "True"]),
+    ({"record_every": "2"}, ["record_every", "'2'"]),
+])
+def test_simulate_refuses_bad_arguments(kwargs, words):
+    with pytest.raises(ScenarioError) as info:
+        quadsmc.simulate("paper", **{"controller": "ftsmc", **kwargs})
+    for word in words:
+        assert word in str(info.value)
+
+
+def test_simulate_refuses_records_that_would_not_fit(monkeypatch):
+    """simulate() knows its memory need (qs_record_count x QS_NRECORD x 8 bytes) before it
+    allocates: with 1 MiB available, every step of 30 s (7.7 MB) is refused with the remedy;
+    every 100th step (77 kB) and metrics only fly."""
+    import quadsmc.limits
+    monkeypatch.setattr(quadsmc.limits, "available_memory", lambda: 1 << 20)
+    with pytest.raises(ScenarioError) as info:
+        quadsmc.simulate("paper", "ftsmc")
+    message = str(info.value)
+    assert "30001 records" in message and "memory" in message and "record_every" in message
+    assert len(quadsmc.simulate("paper", "ftsmc", record_every=100).t) == 301
+    assert quadsmc.simulate("paper", "ftsmc", record_every=0).records.shape[0] == 0
+
+
+def test_numpy_scalars_are_numbers():
+    np = pytest.importorskip("numpy")
+    sc = load_scenario("paper-dryden", {"sim.substeps": np.int64(2), "plant.m": np.float32(1.5),
+                                        "ftsmc.k_1y": np.int32(3), "sim.seed": np.uint64(7),
+                                        "wind.turbulence.enabled": np.bool_(True),
+                                        "noise.position_std": np.array([0.0, 0.1, 0.2])})
+    assert sc.sim.substeps == 2 and type(sc.sim.substeps) is int
+    assert sc.plant.m == 1.5 and type(sc.plant.m) is float
+    assert sc.ftsmc.k_1y == 3.0 and type(sc.ftsmc.k_1y) is float
+    assert sc.sim.seed == 7 and type(sc.sim.seed) is int
+    assert sc.wind.turbulence.enabled is True
+    assert sc.noise.position_std == (0.0, 0.1, 0.2)
+    assert all(type(v) is float for v in sc.noise.position_std)
+    assert scenario_to_toml(sc)  # plain Python values: TOML can write them
+    # through replace() and simulate() too
+    paper = load_scenario("paper")
+    result = quadsmc.simulate(paper.replace(sim=Sim(duration=np.float64(0.5),
+                                                    substeps=np.int64(2))),
+                              "ntsmc", record_every=np.int64(10))
+    assert len(result.t) == 101
+
+
+@pytest.mark.parametrize("value,key", [("np.bool_(True)", "plant.m"), ("np.float64('nan')",
+                                                                        "plant.m"),
+                                       ("np.float32(2.5)", "sim.substeps"),
+                                       ("np.int64(1)", "wind.turbulence.enabled"),
+                                       ("np.complex128(1)", "plant.m")])
+def test_numpy_values_of_the_wrong_kind_are_refused(value, key):
+    np = pytest.importorskip("numpy")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("paper", {key: eval(value, {"np": np})})
+    assert key in str(info.value)
+
+
+@pytest.mark.parametrize("text,expected", [("sim.substeps=2.0", 2), ("plant.m=1_500e-3", 1.5),
+                                           ("sim.seed=0x10", 16), ("plant.m=2", 2.0)])
+def test_set_and_toml_numbers(tmp_path, text, expected):
+    """--set values and TOML values are TOML numbers: any TOML spelling of a number works where
+    a number is expected, an integral float where an integer is."""
+    key, _, value = text.partition("=")
+    from_set = load_scenario("paper", parse_overrides([text]))
+    table, name = key.rsplit(".", 1)
+    path = write_toml(tmp_path / "n.toml", f'base = "paper"\n[{table}]\n{name} = {value}\n')
+    from_file = load_scenario(str(path))
+    for sc in (from_set, from_file):
+        got = getattr(getattr(sc, table), name)
+        assert got == expected and type(got) is type(expected)
+
+
+def test_toml_integer_beyond_a_double_is_refused():
+    with pytest.raises(ScenarioError, match="plant.m"):
+        load_scenario("paper", parse_overrides(["plant.m=" + "9" * 400]))
+
+
+def test_scenario_text_without_values_is_refused():
+    with pytest.raises(ScenarioError, match="scenario text: sets no value"):
+        load_scenario("# a comment\n\n")
+
+
+@pytest.mark.parametrize("sets", [{"sim.duration": 1.05, "sim.control_rate_hz": 10},
+                                  {"wind.turbulence.enabled": True,
+                                   "wind.turbulence.update_hz": 300.0}])
+def test_with_values_refuses_rounding_like_load_scenario(sets):
+    """The Monte Carlo fast path refuses what the loop would round, as load_scenario does."""
+    from quadsmc.scenario import with_values
+    base = load_scenario("paper")
+    with pytest.raises(ScenarioError) as fast:
+        with_values(base, sets)
+    with pytest.raises(ScenarioError) as full:
+        load_scenario(base, sets)
     assert str(fast.value) == str(full.value)

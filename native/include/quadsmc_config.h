@@ -5,6 +5,7 @@
 #ifndef QUADSMC_CONFIG_H
 #define QUADSMC_CONFIG_H
 
+#include <float.h>
 #include <math.h>
 
 #ifdef QS_USE_FLOAT
@@ -14,6 +15,8 @@ typedef float qs_real;
 #define QS_COS cosf
 #define QS_TAN tanf
 #define QS_ATAN atanf
+#define QS_ATAN2 atan2f
+#define QS_EPSILON FLT_EPSILON   /* the spacing of qs_real at 1 */
 #define QS_SQRT sqrtf
 #define QS_EXP expf
 #define QS_EXPM1 expm1f
@@ -21,6 +24,12 @@ typedef float qs_real;
 #define QS_POW powf
 #define QS_CBRT cbrtf
 #define QS_FABS fabsf
+#define QS_TANH tanhf
+#define QS_FLOOR floorf
+#define QS_ATAN2 atan2f
+#define QS_ASIN asinf
+#define QS_FMA fmaf
+#define QS_FREXP frexpf
 #else
 typedef double qs_real;
 #define QS_R(x) x
@@ -28,6 +37,8 @@ typedef double qs_real;
 #define QS_COS cos
 #define QS_TAN tan
 #define QS_ATAN atan
+#define QS_ATAN2 atan2
+#define QS_EPSILON DBL_EPSILON
 #define QS_SQRT sqrt
 #define QS_EXP exp
 #define QS_EXPM1 expm1
@@ -35,6 +46,12 @@ typedef double qs_real;
 #define QS_POW pow
 #define QS_CBRT cbrt
 #define QS_FABS fabs
+#define QS_TANH tanh
+#define QS_FLOOR floor
+#define QS_ATAN2 atan2
+#define QS_ASIN asin
+#define QS_FMA fma
+#define QS_FREXP frexp
 #endif
 
 #define QS_PI QS_R(3.14159265358979323846)

@@ -34,7 +34,8 @@ enum qs_reference_kind {
     QS_REFERENCE_SETPOINT = 0,   /* constant position and yaw, all derivatives zero */
     QS_REFERENCE_CIRCLE = 1,     /* RotorPy ThreeDCircularTraj */
     QS_REFERENCE_LISSAJOUS = 2,  /* RotorPy TwoDLissajous */
-    QS_REFERENCE_PIECEWISE = 3   /* piecewise polynomial (minimum snap, a fitted file) */
+    QS_REFERENCE_PIECEWISE = 3,  /* piecewise polynomial (minimum snap, a fitted file) */
+    QS_REFERENCE_SINUSOIDS = 4   /* a sinusoid per axis about center (figure-8s, ellipses) */
 };
 
 typedef struct {
@@ -46,6 +47,11 @@ typedef struct {
     qs_real center[3];           /* m */
     qs_real radius[3];           /* m */
     qs_real frequency[3];        /* Hz */
+    /* sinusoids: p_i = center_i + amplitude_i sin(omega_i t + phase_i), i = x, y, z; the
+     * figure-8 of the Neural-Fly study is amplitude (1.25, 0, 0.75), omega (1, 0, 2) rad/s */
+    qs_real amplitude[3];        /* m */
+    qs_real omega[3];            /* rad/s */
+    qs_real phase[3];            /* rad */
     /* Lissajous: x = x_offset + A sin(a t + delta), y = y_offset + B sin(b t), z = height */
     qs_real A, B;                /* m */
     qs_real a, b;                /* rad/s */
@@ -65,6 +71,19 @@ typedef struct {
 /* --- references (reference.c) --- */
 /* The setpoint of a reference at time t. */
 void qs_reference_eval(const qs_reference *reference, qs_real t, qs_setpoint *out);
+
+/* The same at the time t = t_whole + t_fraction given in two parts (a whole number of seconds and
+ * the rest), for clocks that outgrow qs_real: in float, t = 10,000 s alone is only known to 0.5 ms,
+ * while its two parts keep microseconds for 2^24 s. qs_reference_eval(r, t, out) is
+ * qs_reference_eval_split(r, t, 0, out). */
+void qs_reference_eval_split(const qs_reference *reference, qs_real t_whole, qs_real t_fraction,
+                             qs_setpoint *out);
+
+/* NULL if the reference can be evaluated, else a one-line reason (a string constant): an unknown
+ * kind, a non-finite parameter of its kind, or a piecewise polynomial without segments, with a
+ * degree outside 0 .. 15, without arrays, with breaks that do not increase or with non-finite
+ * coefficients. Evaluating a reference it rejects gives a setpoint of NaNs (never a crash). */
+const char *qs_reference_check(const qs_reference *reference);
 
 /* CFFI-END */
 

@@ -57,14 +57,17 @@ typedef struct {
 } qs_rigid_body_params;
 
 /* Checks the parameters and fills inertia_inverse. Returns 0, or -1 when they describe no
- * vehicle (mass, k_eta, k_m, tau_m not positive, J not symmetric positive definite, speeds out of
- * order, a rotor layout out of range). */
+ * vehicle (mass, k_eta, k_m, tau_m not positive, g or a drag coefficient negative, a value not
+ * finite, J not symmetric positive definite, speeds not 0 <= min < max, aero not 0 or 1, or a
+ * rotor layout that qs_mixer_init rejects: a vehicle the mixer cannot command is no vehicle). */
 int qs_rigid_body_init(qs_rigid_body_params *p);
 
 /* The state derivative (13 + n_rotors reals) at a state, for rotor-speed commands speed_command
  * (clipped here to [rotor_speed_min, rotor_speed_max]), the world wind W (m/s) and the paper's
  * disturbances Gamma (x, y, z in m/s^2 added to v_dot; theta, phi, psi in rad/s^2 added to w_dot
- * as (-Gamma_phi, -Gamma_theta, Gamma_psi), their small-angle images in the body frame). */
+ * as (-Gamma_phi, -Gamma_theta, Gamma_psi), their small-angle images in the body frame). wind and
+ * gamma may be NULL (no wind, no disturbance), here and below. The quaternion is used as it is in
+ * q_dot and normalised (as SciPy's from_quat) for R; the caller renormalises after each step. */
 void qs_rigid_body_derivative(const qs_rigid_body_params *p, const qs_real *state,
                               const qs_real speed_command[8], const qs_real wind[3],
                               const qs_real gamma[6], qs_real *state_dot);
@@ -74,8 +77,21 @@ void qs_rigid_body_wrench(const qs_rigid_body_params *p, const qs_real *state,
                           const qs_real wind[3], qs_real force[3], qs_real moment[3]);
 
 /* The rotor speed at which the vehicle hovers in still air (sqrt(m g / (n k_eta)) when every rotor
- * carries the same share; in general the speeds A^+ (m g, 0, 0, 0) gives). */
+ * carries the same share; in general the speeds A^+ (m g, 0, 0, 0) gives, as RotorPy's
+ * sgn(f) sqrt(|f| / k_eta), unclipped; entries from n_rotors on are 0). */
 void qs_rigid_body_hover_speeds(const qs_rigid_body_params *p, qs_real speeds[8]);
+
+/* The measurement of the true state: position, velocity, R (from the quaternion, normalised as
+ * SciPy does), the paper's Euler angles from R, the body rate, and the Euler rates
+ * W(eta)^-1 w. specific_force is left as it is: it needs the wind and the disturbances, and is
+ * filled by qs_rigid_body_specific_force. */
+void qs_rigid_body_measure(const qs_rigid_body_params *p, const qs_real *state,
+                           qs_measurement *out);
+
+/* What an accelerometer at the centre of mass reads, body frame (m/s^2):
+ * f = R^T (v_dot + g e_z) = F_B / m + R^T Gamma_xyz. */
+void qs_rigid_body_specific_force(const qs_rigid_body_params *p, const qs_real *state,
+                                  const qs_real wind[3], const qs_real gamma[6], qs_real f[3]);
 
 /* CFFI-END */
 

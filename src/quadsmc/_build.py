@@ -8,13 +8,55 @@ from __future__ import annotations
 import glob
 import os
 import re
+import shlex
+import shutil
+import sys
 
-from cffi import FFI
+COMPILER_HELP = ("install one (Debian/Ubuntu: apt-get install gcc; Fedora/RHEL: dnf install gcc; "
+                 "Alpine: apk add build-base; macOS: xcode-select --install; Windows: the "
+                 "Microsoft C++ Build Tools) or point CC at one")
+
+
+def _compiler_command() -> list:
+    """The command setuptools will compile C with (CC, else the compiler Python was built
+    with), split into words; ["msvc"] or [] on Windows, by whether Visual C++ is installed."""
+    try:
+        import setuptools  # noqa: F401  (provides distutils where the standard library has none)
+        from distutils import ccompiler, sysconfig as distutils_sysconfig
+    except ImportError:  # pragma: no cover
+        import sysconfig
+        return shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
+    compiler = ccompiler.new_compiler()
+    if compiler.compiler_type == "msvc":  # pragma: no cover (Windows)
+        try:
+            compiler.initialize()
+        except Exception:  # DistutilsPlatformError: no Visual C++ found
+            return []
+        return ["msvc"]
+    distutils_sysconfig.customize_compiler(compiler)
+    return list(compiler.compiler_so)
+
+
+def require_c_compiler() -> None:
+    """Stop the build with one line when its C compiler cannot be found, before cffi runs it."""
+    command = _compiler_command()
+    if command == ["msvc"] or (command and shutil.which(command[0])):
+        return
+    wanted = f"{command[0]!r} was not found" if command else "none was found"
+    sys.stderr.write(f"quadsmc: error: building quadsmc needs a C compiler, and {wanted}; "
+                     f"{COMPILER_HELP}\n")
+    raise SystemExit(1)
+
+
+require_c_compiler()
+
+from cffi import FFI  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NATIVE = os.path.join(ROOT, "native")
 INCLUDE = os.path.join(NATIVE, "include")
-HEADERS = ["quadsmc_wind.h", "quadsmc.h"]  # dependency order
+HEADERS = ["quadsmc_wind.h", "quadsmc_reference.h", "quadsmc_flight.h", "quadsmc_controller.h",
+           "quadsmc_rigid_body.h", "quadsmc.h"]  # dependency order
 
 
 def cffi_declarations(path: str) -> str:

@@ -6,11 +6,20 @@ import os
 import platform
 import statistics
 import time
-from typing import Any, Dict, Sequence
+from typing import Any, Callable, Dict, Optional, Sequence
 
 from . import __version__, core
 from ._core import ffi, lib
 from .scenario import load_scenario
+
+
+def package_version(name: str, missing: str = "?") -> str:
+    """The installed version of a distribution, or `missing`."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version(name)
+    except PackageNotFoundError:
+        return missing
 
 
 def machine() -> Dict[str, Any]:
@@ -29,11 +38,11 @@ def machine() -> Dict[str, Any]:
             "quadsmc": __version__}
 
 
-def single_run(repeats: int = 20, controller: str = "ftsmc",
-               record_every: int = 1) -> Dict[str, Any]:
-    """One paper run (30 s at 1 kHz; every step recorded unless record_every = 0): median, min
-    and max of `repeats` after a warm-up run."""
-    c = core.to_c(load_scenario("paper"), controller)
+def single_run(repeats: int = 20, controller: str = "ftsmc", record_every: int = 1,
+               scenario: str = "paper") -> Dict[str, Any]:
+    """One run of a preset (every plant step recorded unless record_every = 0): median, min and
+    max of `repeats` after a warm-up run."""
+    c = core.to_c(load_scenario(scenario), controller)
     core.run(c, record_every)  # warm-up: page in the code and the record buffer
     times = []
     steps = 0
@@ -43,46 +52,81 @@ def single_run(repeats: int = 20, controller: str = "ftsmc",
         times.append(time.perf_counter() - start)
         steps = summary.n_steps
     median = statistics.median(times)
-    return {"scenario": "paper", "controller": controller, "record_every": record_every,
+    return {"scenario": scenario, "controller": controller, "record_every": record_every,
             "steps": int(steps), "repeats": repeats, "seconds": median,
-            "seconds_min": min(times), "seconds_max": max(times), "steps_per_s": steps / median}
+            "seconds_min": min(times), "seconds_max": max(times), "steps_per_s": steps / median,
+            "ns_per_step": 1e9 * median / max(int(steps), 1)}
 
 
-def batch(runs: int, threads: int, scenario: str = "paper") -> Dict[str, Any]:
+def batch(runs: int, threads: int, scenario: str = "paper",
+          controller: str = "ftsmc") -> Dict[str, Any]:
     """`runs` copies of a scenario through qs_batch_run on `threads` threads, metrics only."""
-    one = core.to_c(load_scenario(scenario), "ftsmc")
-    scenarios = ffi.new("qs_scenario[]", runs)
-    for i in range(runs):
-        scenarios[i] = one[0]
+    scenarios = core.to_c_array([load_scenario(scenario)] * runs, controller)
     summaries = ffi.new("qs_run_summary[]", runs)
     start = time.perf_counter()
-    lib.qs_batch_run(scenarios, runs, threads, ffi.NULL, 0, 0, summaries)
+    lib.qs_batch_run(scenarios, runs, threads, ffi.NULL, 0, 0, summaries, ffi.NULL)
     seconds = time.perf_counter() - start
     steps = sum(summaries[i].n_steps for i in range(runs))
-    return {"scenario": scenario, "runs": runs, "threads": threads, "seconds": seconds,
-            "vehicle_steps_per_s": steps / seconds,
+    return {"scenario": scenario, "controller": controller, "runs": runs, "threads": threads,
+            "seconds": seconds, "vehicle_steps_per_s": steps / seconds,
             "vehicle_steps_per_s_per_thread": steps / seconds / threads}
 
 
-def run_bench(sizes: Sequence[int] = (1000, 10000), threads: int = 0) -> Dict[str, Any]:
+# Each controller's cost per plant step, flown on the rigid body where every one of them flies
+# (the paper's 6 m step on the Crazyflie), metrics only, and the recorded flights of the two
+# plants the figures of the README quote.
+CONTROLLER_SCENARIO = "paper-crazyflie"
+RECORDED = (("paper", "ftsmc"), ("crazyflie-circle", "se3"))
+
+
+def run_bench(sizes: Sequence[int] = (1000, 10000), threads: int = 0,
+              log: Optional[Callable[[str], None]] = None) -> Dict[str, Any]:
+    """The measurements; `log` hears what is being measured before each one starts."""
+    from .controllers import CONTROLLER_NAMES
+    log = log or (lambda message: None)
     threads = threads or os.cpu_count() or 1
-    return {"machine": machine(), "single_run": single_run(),
-            "batches": [batch(n, threads) for n in sizes]}
+    recorded = []
+    for scenario, controller in RECORDED:
+        sc = load_scenario(scenario)
+        log(f"bench: measuring one {scenario} run ({controller}, {sc.sim.duration:g} s at "
+            f"{sc.sim.control_rate_hz * sc.sim.substeps:g} Hz, {sc.plant.model} plant, every "
+            "step recorded): 20 repeats after a warm-up")
+        recorded.append(single_run(20, controller, 1, scenario))
+        log(f"bench:   {1e3 * recorded[-1]['seconds']:.2f} ms per run")
+    log(f"bench: measuring each controller on {CONTROLLER_SCENARIO} (metrics only): "
+        f"{', '.join(CONTROLLER_NAMES)}")
+    controllers = [single_run(10, c, 0, CONTROLLER_SCENARIO) for c in CONTROLLER_NAMES]
+    batches = []
+    for scenario, controller in (("paper", "ftsmc"), (CONTROLLER_SCENARIO, "se3")):
+        for n in sizes:
+            steps = load_scenario(scenario).sim.duration * 1000.0 * n
+            log(f"bench: measuring a batch of {n} {scenario} runs ({controller}) on {threads} "
+                f"thread(s), metrics only ({steps:.3g} plant steps)")
+            batches.append(batch(n, threads, scenario, controller))
+            log(f"bench:   {batches[-1]['seconds']:.2f} s")
+    return {"machine": machine(), "single_run": recorded[0], "recorded": recorded,
+            "controllers": controllers, "batches": batches}
 
 
 def format_bench(result: Dict[str, Any]) -> str:
-    m, s = result["machine"], result["single_run"]
+    m = result["machine"]
     lines = [f"machine: {m['processor']}, {m['cores']} cores, {m['system']} {m['machine']}, "
-             f"Python {m['python']}, quadsmc {m['quadsmc']}",
-             f"one paper run (FTSMC, 30 s at 1 kHz, recorded): {1e3 * s['seconds']:.2f} ms, "
-             f"{s['steps_per_s'] / 1e6:.2f} M plant steps/s"]
+             f"Python {m['python']}, quadsmc {m['quadsmc']}"]
+    for s in result["recorded"]:
+        lines.append(f"one {s['scenario']} run ({s['controller']}, every step recorded): "
+                     f"{1e3 * s['seconds']:.2f} ms, {s['steps_per_s'] / 1e6:.2f} M plant "
+                     "steps/s")
+    for s in result["controllers"]:
+        lines.append(f"{s['controller']:6s} on {s['scenario']} (metrics only): "
+                     f"{s['ns_per_step']:.0f} ns per plant step "
+                     f"({s['steps_per_s'] / 1e6:.2f} M steps/s)")
     for b in result["batches"]:
-        lines.append(f"batch of {b['runs']} paper runs on {b['threads']} threads (metrics only):"
-                     f" {b['seconds']:.2f} s, {b['vehicle_steps_per_s'] / 1e6:.2f} M vehicle-"
-                     f"steps/s ({b['vehicle_steps_per_s_per_thread'] / 1e6:.2f} M per thread)")
+        lines.append(f"batch of {b['runs']} {b['scenario']} runs ({b['controller']}) on "
+                     f"{b['threads']} threads (metrics only): {b['seconds']:.2f} s, "
+                     f"{b['vehicle_steps_per_s'] / 1e6:.2f} M vehicle-steps/s "
+                     f"({b['vehicle_steps_per_s_per_thread'] / 1e6:.2f} M per thread)")
     return "\n".join(lines)
-
-
-def main_bench(as_json: bool, sizes: Sequence[int], threads: int) -> str:
-    result = run_bench(sizes, threads)
+def main_bench(as_json: bool, sizes: Sequence[int], threads: int,
+               log: Optional[Callable[[str], None]] = None) -> str:
+    result = run_bench(sizes, threads, log)
     return json.dumps(result, indent=2) if as_json else format_bench(result)

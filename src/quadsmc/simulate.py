@@ -7,13 +7,24 @@ from typing import Any, Dict, Optional
 import numpy as np
 
 from . import core
-from .scenario import Scenario, load_scenario
+from ._core import ffi, lib
+from .limits import check_memory
+from .scenario import Scenario, ScenarioError, load_scenario
+from .schema import as_number
 
 AXES = ("x", "y", "z", "psi")
 CONTROLS = ("u", "tau_theta", "tau_phi", "tau_psi")
 AXIS_METRICS = ("iae", "ise", "itae", "rmse", "settling_time_2pct", "settling_time_5pct",
                 "overshoot_pct", "final_error")
 CONTROL_METRICS = ("effort", "total_variation", "sign_changes_per_s")
+# The tracking block: 3-D and per-axis position errors, the wrapped yaw error, the saturated
+# fraction of control ticks (docs/conventions.md).
+TRACKING_METRICS = ("rms_position", "max_position", "rms_x", "rms_y", "rms_z", "max_x", "max_y",
+                    "max_z", "rms_yaw", "max_yaw", "saturated_fraction")
+SLIDING = {"ftsmc": ("s_x", "s_y", "s_psi"),
+           "ntsmc": ("s_x", "s_y", "s_psi", "s_theta", "s_phi"),
+           "se3": (), "pid": (),
+           "sta": ("s_x", "s_y", "s_psi")}
 SETTLING_HOLD_S = 1.0  # s: a settling time counts only when the band was then held this long
 
 
@@ -67,9 +78,7 @@ class Result:
     def sliding(self) -> Dict[str, np.ndarray]:
         """The sliding variables the controller used (FTSMC: s_x, s_y, s_psi; NTSMC adds the
         inner-loop surfaces s_theta, s_phi)."""
-        names = ("s_x", "s_y", "s_psi") + (("s_theta", "s_phi") if self.controller == "ntsmc"
-                                           else ())
-        return {n: self.column(n) for n in names}
+        return {n: self.column(n) for n in SLIDING[self.controller]}
 
     @property
     def ok(self) -> bool:
@@ -94,28 +103,118 @@ def metrics_dict(summary, controller: str, scenario_name: str) -> Dict[str, Any]
         out[axis] = entry
     out["controls"] = {c: {k: _number(getattr(getattr(m, c), k)) for k in CONTROL_METRICS}
                        for c in CONTROLS}
+    tr = m.tracking
+    out["tracking"] = {"rms_position": _number(tr.rms_position),
+                       "max_position": _number(tr.max_position),
+                       **{f"rms_{a}": _number(getattr(m, a).rmse) for a in "xyz"},
+                       **{f"max_{a}": _number(getattr(m, a).max_abs_error) for a in "xyz"},
+                       "rms_yaw": _number(tr.rms_yaw), "max_yaw": _number(tr.max_yaw),
+                       "saturated_fraction": _number(tr.saturated_fraction)}
     return out
 
 
-def _domain_exit(summary) -> Optional[DomainExit]:
+def _domain_exit(summary, scenario: Scenario) -> Optional[DomainExit]:
     if summary.status == 0:
         return None
     state = {n: float(summary.fail_state[i]) for i, n in enumerate(core.STATE_NAMES)}
+    if scenario.plant.model == "rigid-body":
+        state.update({f"w_{i + 1}": float(summary.fail_rotor_speed[i])
+                      for i in range(len(scenario.vehicle.rotor_pos))})
     return DomainExit(core.STATUS_CAUSES.get(summary.status, f"status {summary.status}"),
                       float(summary.fail_time), state)
 
 
-def simulate(scenario: "Scenario | str" = "paper", controller: str = "ftsmc",
-             record_every: int = 1) -> Result:
-    """Simulate one flight. `record_every` keeps every n-th plant step (0: metrics only).
-    A run that leaves the model's domain stops there; `Result.failure` says where and why."""
-    if not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario)
+def flight_metrics(summary, controller: str, scenario: Scenario) -> Dict[str, Any]:
+    """metrics.json of one flight: metrics_dict, then how the flight ended (docs/conventions.md):
+    `status` ("ok" or "domain_exit"), `cause`, `time` and `state` of a domain exit (null when
+    ok), `partial` and `flown_s` (the seconds flown); per axis `settled_2pct` and `settled_5pct`,
+    whether the band was entered and then held for SETTLING_HOLD_S before the end. A flight that
+    left the domain never settled: its settling times are null, its other metrics are over the
+    span flown."""
+    out = metrics_dict(summary, controller, scenario.name)
+    failure = _domain_exit(summary, scenario)
+    plant_step = 1 / scenario.sim.control_rate_hz / scenario.sim.substeps  # h of the core's loop
+    flown = failure.time if failure is not None else float(summary.n_steps) * plant_step
+    head = {"controller": controller, "scenario": scenario.name,
+            "status": "ok" if failure is None else "domain_exit",
+            "cause": None if failure is None else failure.cause,
+            "time": None if failure is None else failure.time,
+            "state": None if failure is None else {k: _number(v)
+                                                   for k, v in failure.state.items()},
+            "partial": failure is not None, "flown_s": flown}
+    for axis in AXES:
+        entry = out[axis]
+        for pct in ("2pct", "5pct"):
+            if failure is not None:
+                entry[f"settling_time_{pct}"] = None
+            entry[f"settled_{pct}"] = settled_and_held(entry[f"settling_time_{pct}"], flown)
+    return {**head, **out}
+
+
+def check_controller(controller: Any) -> str:
+    if not isinstance(controller, str) or controller not in core.CONTROLLERS:
+        raise ScenarioError(f"controller = {controller!r}: must be one of "
+                            + ", ".join(repr(c) for c in core.CONTROLLERS))
+    return str(controller)
+
+
+def check_record_every(record_every: Any) -> int:
+    value = as_number(record_every)
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if not isinstance(value, int) or value < 0:
+        raise ScenarioError(f"record_every = {record_every!r}: must be an integer >= 0 (keep "
+                            "every n-th plant step; 0: metrics only)")
+    return value
+
+
+def record_count(c_scenario, record_every: int) -> int:
+    """How many records a flight keeps (the core's qs_record_count; 0 for metrics only)."""
+    if record_every == 0:
+        return 0
+    return int(lib.qs_record_count(ffi.addressof(c_scenario.sim), record_every))
+
+
+RECORD_REMEDY = ("record fewer steps (record_every = N keeps every N-th plant step; 0 keeps "
+                 "metrics only, which are computed at every step either way) or fly a shorter "
+                 "sim.duration")
+
+
+def _prepare(scenario: Any, controller: Any, record_every: Any, remedy: str):
+    """The validated request: (Scenario, controller, record_every, qs_scenario*, records)."""
+    scenario = load_scenario(scenario)
+    controller = check_controller(controller)
+    record_every = check_record_every(record_every)
     c_scenario = core.to_c(scenario, controller)
+    records = record_count(c_scenario, record_every)
+    check_memory(records * lib.QS_NRECORD * ffi.sizeof("qs_real"),
+                 f"keeping {records} records of {scenario.name!r}", remedy)
+    return scenario, controller, record_every, c_scenario, records
+
+
+def check_request(scenario: Any, controller: Any = "ftsmc", record_every: Any = 1,
+                  remedy: str = RECORD_REMEDY) -> int:
+    """What simulate() checks before it allocates anything, without flying: a ScenarioError
+    naming the cause, or the number of records the flight will keep."""
+    return _prepare(scenario, controller, record_every, remedy)[4]
+
+
+def simulate(scenario: "Scenario | str" = "paper", controller: str = "ftsmc",
+             record_every: int = 1, remedy: str = RECORD_REMEDY) -> Result:
+    """Simulate one flight. `record_every` keeps every n-th plant step (0: metrics only; the
+    metrics use every step either way). Whatever built `scenario` (a preset name, a path, TOML
+    text, a Scenario from load_scenario or from Scenario.replace), it is validated here, and a
+    flight whose records (qs_record_count x QS_NRECORD x 8 bytes) would take more than half the
+    memory available is refused before anything is allocated: both raise a ScenarioError naming
+    the cause (`remedy` says what to do about memory). A run that leaves the model's domain
+    stops there; `Result.failure` says where and why."""
+    scenario, controller, record_every, c_scenario, _ = _prepare(scenario, controller,
+                                                                 record_every, remedy)
     records, summary = core.run(c_scenario, record_every)
     return Result(scenario=scenario, controller=controller, records=records,
-                  metrics=metrics_dict(summary, controller, scenario.name),
-                  failure=_domain_exit(summary))
+                  metrics=flight_metrics(summary, controller, scenario),
+                  failure=_domain_exit(summary, scenario))
 
 
-__all__ = ["simulate", "Result", "DomainExit"]
+__all__ = ["simulate", "check_request", "Result", "DomainExit", "flight_metrics",
+           "settled_and_held", "SETTLING_HOLD_S"]

@@ -12,10 +12,12 @@ from . import core
 from ._core import ffi, lib
 from .output import atomic_path, write_json
 from .params import Turbulence
-from .schema import ScenarioError
+from .limits import check_memory
+from .schema import ScenarioError, nearest_whole, whole_number
 
 COMPONENTS = ("u", "v", "w", "p", "q", "r")
 UNITS = {"u": "m/s", "v": "m/s", "w": "m/s", "p": "rad/s", "q": "rad/s", "r": "rad/s"}
+WORKING_COPIES = 3        # the samples, the spectrum estimate's segments and the CSV's columns
 WELCH_SEGMENT_S = 81.92   # dryden.md: Hann, 81.92 s segments, 50 % overlap, no detrend
 
 
@@ -51,13 +53,20 @@ def check_run(duration: float, dt: float, runs: int, seed: int) -> int:
             raise ScenarioError(f"{key} = {value!r}: must be a finite number > 0")
     if dt > duration:
         raise ScenarioError(f"--dt = {dt!r}: must not exceed --duration = {duration!r}")
-    n = int(round(duration / dt)) + 1
+    steps = whole_number(duration / dt)
+    if steps is None:
+        raise ScenarioError(f"--duration = {duration!r}: not a whole number of --dt = {dt!r} "
+                            f"steps ({duration / dt:.6g}); nearest valid durations: "
+                            f"{nearest_whole(duration / dt, dt, 's')}")
+    n = steps + 1
     if n * runs > 50_000_000:
         raise ScenarioError(f"--duration / --dt * --runs = {n * runs}: at most 5e7 samples")
     if not 1 <= runs <= 10_000:
         raise ScenarioError(f"--runs = {runs!r}: must be an integer from 1 to 10000")
     if not 0 <= seed < 2 ** 64:
         raise ScenarioError(f"--seed = {seed!r}: must be an integer from 0 to 2^64 - 1")
+    check_memory(WORKING_COPIES * n * runs * 6 * 8, f"{runs} run(s) of {n} samples",
+                 "ask for fewer --runs, a shorter --duration or a larger --dt")
     return n
 
 

@@ -5,31 +5,134 @@
 
 #include "../internal.h"
 
-/* Horizontal FTSMC channel (y/roll or x/pitch): everything eqs. (10)-(28) need at one tick. */
+/* eq. (2) from the cosines of the attitude: u = m (g + r) / (cos(theta) cos(phi)). */
+static inline qs_real qs_thrust_from_cosines(const qs_vehicle_model *model, qs_real r,
+                                             qs_real cos_theta, qs_real cos_phi)
+{
+    return model->mass * (model->g + r) / (cos_theta * cos_phi);
+}
+
+/* Horizontal FTSMC channel (y/roll or x/pitch): everything eqs. (10)-(28) need at one tick, for
+ * a reference, in the channel's design frame (qs_horizontal_frame). */
 typedef struct {
-    qs_real position, velocity;      /* y, y_dot (or x, x_dot) */
+    qs_real position;                /* y (or x) in the design frame: the printed -k4 y of (26) */
+    qs_real error;                   /* eps = y - y_d */
+    qs_real velocity_error;          /* eps_dot = y_dot - y_d_dot */
+    qs_real reference[3];            /* y_d_ddot, y_d^(3), y_d^(4) */
     qs_real sin_angle, cos_angle;    /* of phi (or theta) */
     qs_real angle_rate;              /* phi_dot (or theta_dot) */
-    qs_real reference;               /* y_d (or x_d) */
     qs_real sign;                    /* +1: acceleration +(g+r) tan(angle); -1: the minus of eq. (1) */
     qs_real g_plus_r, r_dot, r_ddot; /* eq. (3), (20) */
     qs_real gamma[3];                /* the channel's Gamma and its first two derivatives */
     qs_real gamma_angle;             /* Gamma of the angle channel */
     qs_real cos_other;               /* cos(phi): cos^2(phi) replaces cos^2(theta) in the printed eq. (42) */
+    qs_real measured_acceleration;   /* QS_ACCELERATION_MEASURED: y_ddot from the accelerometer */
+    qs_real disturbance_estimate;    /* QS_ACCELERATION_OBSERVER: the observer's d_hat */
+    qs_real disturbance_rate;        /*   and its estimate of the disturbance's rate */
     int want_angle_d;                /* 1: compute the desired angle of eq. (16) (a diagnostic) */
 } qs_ftsmc_inputs;
 
 typedef struct {
     qs_real torque;
-    qs_real surface;      /* s_e */
-    qs_real error;        /* e */
-    qs_real error_dot;    /* e_dot */
-    qs_real error_ddot_free;  /* e_ddot less its torque term: e_ddot = b tau + this */
+    qs_real surface;      /* s */
+    qs_real error;        /* E */
+    qs_real error_dot;    /* E_dot */
+    qs_real error_ddot_free;  /* E_ddot less its torque term: E_ddot = b tau + this */
     qs_real torque_gain;  /* b */
     qs_real angle_d;      /* desired angle of eq. (16) */
+    qs_real nominal_acceleration;  /* the model's y_ddot (with the known Gamma where it is used):
+                                      the observer's input */
 } qs_ftsmc_outputs;
 
 void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *flags,
                              int printed_pitch, const qs_ftsmc_inputs *in, qs_ftsmc_outputs *out);
+
+/* Euler's equation for the moment that gives the body the angular acceleration w_dot at the rate
+ * w: M = J w_dot + w x J w (the controllers' last step to a moment command). */
+static inline void qs_euler_moment(const qs_real inertia[9], const qs_real w[3],
+                                   const qs_real w_dot[3], qs_real moment[3])
+{
+    qs_real Jw_dot[3], Jw[3], gyro[3];
+    int i;
+    qs_mat3_vec(inertia, w_dot, Jw_dot);
+    qs_mat3_vec(inertia, w, Jw);
+    qs_cross3(w, Jw, gyro);
+    for (i = 0; i < 3; ++i)
+        moment[i] = Jw_dot[i] + gyro[i];
+}
+
+/* The switching term of a sliding-mode law under its chattering remedy: sgn(s), sat(s / phi) or
+ * tanh(s / phi) (quadsmc_flight.h). */
+static inline qs_real qs_switch(const qs_switch_params *p, qs_real s)
+{
+    switch (p->kind) {
+    case QS_SWITCH_SAT:
+        return qs_sat(s / p->width);
+    case QS_SWITCH_TANH:
+        return QS_TANH(s / p->width);
+    default:
+        return qs_sgn(s);
+    }
+}
+
+/* The geometric attitude (geometric.c), shared by SE(3) and the super-twisting controller:
+ * R_des (row-major, columns b1_des, b2_des, b3_des) that points b3 along force and heads along
+ * yaw (force = 0: the current b3 of R), and e_R = 1/2 (P - P^T)^vee with P = R_des^T R (also
+ * returned). */
+void qs_desired_rotation(const qs_real force[3], qs_real yaw, const qs_real R[9],
+                         qs_real R_des[9]);
+void qs_attitude_error(const qs_real R_des[9], const qs_real R[9], qs_real e_R[3], qs_real P[9]);
+
+/* eq. (20) for a vertical acceleration known otherwise than as r (altitude.c). */
+void qs_altitude_rates(const qs_altitude_params *a, const qs_setpoint *sp, qs_real z_dot,
+                       qs_real z_ddot, qs_real jerk_correction, qs_real r_derivatives[3]);
+
+/* One channel's Table 1 disturbance and its derivatives (sinusoids.c): orders 0 .. n_orders - 1
+ * (1 to 3) of Gamma_i at t = t_whole + t_fraction. */
+void qs_sinusoid_channel(const qs_sinusoids *d, int i, qs_real t_whole, qs_real t_fraction,
+                         int n_orders, qs_real out[3]);
+
+/* The update of each controller kind, all with the signature of qs_controller_update_split
+ * (controller.c dispatches on params->kind): the paper's FTSMC and NTSMC (paper_laws.c). */
+int qs_ftsmc_update(const qs_controller_params *params, qs_controller_memory *memory,
+                    qs_real t_whole, qs_real t_fraction, qs_real dt, const qs_measurement *m,
+                    const qs_setpoint *sp, qs_command *command, qs_real diag[12]);
+int qs_ntsmc_update(const qs_controller_params *params, qs_controller_memory *memory,
+                    qs_real t_whole, qs_real t_fraction, qs_real dt, const qs_measurement *m,
+                    const qs_setpoint *sp, qs_command *command, qs_real diag[12]);
+
+/* The PX4 cascade (pid.c): position, velocity and thrust vector, then pid_attitude.c; first = 1
+ * on the first tick after a reset (the derivative filters start from the measurement). */
+void qs_pid_reset(qs_pid_memory *memory);
+void qs_pid_update(const qs_pid_params *p, const qs_vehicle_model *model, const qs_mixer *mixer,
+                   qs_pid_memory *memory, int first, qs_real dt, const qs_measurement *m,
+                   const qs_setpoint *sp, qs_command *out, qs_real diag[12]);
+/* pid_attitude.c: the desired attitude of a thrust direction and yaw (PX4's bodyzToAttitude),
+ * the body-rate setpoint of the reduced-attitude P law, and the body-rate PID with its moment. */
+void qs_pid_attitude_setpoint(const qs_real b3[3], qs_real yaw, qs_real R_d[9]);
+void qs_pid_rate_setpoint(const qs_pid_params *p, const qs_real R[9], const qs_real R_d[9],
+                          qs_real yaw_rate, qs_real rate_sp[3]);
+void qs_pid_rate_control(const qs_pid_params *p, const qs_vehicle_model *model,
+                         qs_pid_memory *memory, int first, qs_real dt, const qs_real rate_sp[3],
+                         const qs_real w[3], qs_real moment[3]);
+/* The gain a of the first-order low pass y += a (x - y) at cutoff_hz and step dt (backward
+ * Euler: a = w dt / (1 + w dt), w = 2 pi cutoff_hz); 1 (no filter) for cutoff_hz <= 0. */
+static inline qs_real qs_lowpass_gain(qs_real cutoff_hz, qs_real dt)
+{
+    const qs_real wdt = 2 * QS_PI * cutoff_hz * dt;
+    return cutoff_hz > 0 ? wdt / (1 + wdt) : 1;
+}
+
+/* The low-passed derivative of a signal x over one tick of dt: the stored previous value and
+ * derivative advance (they start at x and 0 on the first tick). */
+static inline void qs_filtered_derivative(qs_real x, qs_real dt, qs_real gain, int first,
+                                          qs_real *previous, qs_real *rate)
+{
+    if (first)
+        *rate = 0;
+    else
+        *rate += gain * ((x - *previous) / dt - *rate);
+    *previous = x;
+}
 
 #endif /* QUADSMC_FLIGHT_INTERNAL_H */

@@ -5,13 +5,14 @@
  *   v = -(1/b) (f + beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sgn(s)),
  *   s = e + sig^(p/q)(e_dot) / beta.
  * This returns the bracket beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sw(s) without f and b,
- * sw = sgn, or sat(s / layer) when a boundary layer is set. Powers are sign-preserving. */
+ * sw = sgn as printed, or the loop's chattering remedy sat(s / phi) or tanh(s / phi).
+ * Powers are sign-preserving. */
 qs_real qs_ntsmc_virtual_input(const qs_ntsmc_loop *loop, qs_real e, qs_real e_dot,
-                               qs_real l_g, qs_real boundary_layer, qs_real *surface)
+                               qs_real l_g, qs_real *surface)
 {
     const qs_real ratio = loop->p / loop->q;
     const qs_real magnitude = QS_FABS(e_dot);
-    qs_real power, complement, s, sw;
+    qs_real power, complement, s;
     if (QS_FABS(ratio - QS_R(5.0) / 3) < QS_R(1e-12)) { /* one cbrt for both powers */
         const qs_real c = QS_CBRT(magnitude);
         power = magnitude * c * c;
@@ -27,8 +28,8 @@ qs_real qs_ntsmc_virtual_input(const qs_ntsmc_loop *loop, qs_real e, qs_real e_d
         complement = -complement;
     }
     s = e + power / loop->beta;
-    sw = boundary_layer > 0 ? qs_sat(s / boundary_layer) : qs_sgn(s);
     if (surface)
         *surface = s;
-    return loop->beta * (loop->q / loop->p) * complement + (l_g + loop->eta) * sw;
+    return loop->beta * (loop->q / loop->p) * complement
+           + (l_g + loop->eta) * qs_switch(&loop->switching, s);
 }

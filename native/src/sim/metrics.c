@@ -13,6 +13,7 @@ void qs_axis_metrics_init(qs_axis_metrics *m, qs_real reference, qs_real initial
     m->iae = m->ise = m->itae = 0;
     m->settled_since_2 = m->settled_since_5 = -1;
     m->peak_beyond = 0;
+    m->max_abs = 0;
     m->n = 0;
 }
 
@@ -26,10 +27,11 @@ static void update_band(qs_real *settled_since, qs_real abs_e, qs_real band, qs_
         *settled_since = t;
 }
 
-/* IAE, ISE, ITAE by the trapezoidal rule on the samples; e = value - reference. */
-void qs_axis_metrics_update(qs_axis_metrics *m, qs_real t, qs_real value)
+/* IAE, ISE, ITAE by the trapezoidal rule on the samples; e = value - reference, the reference
+ * at the sample's time. */
+void qs_axis_metrics_update(qs_axis_metrics *m, qs_real t, qs_real value, qs_real reference)
 {
-    const qs_real e = value - m->reference;
+    const qs_real e = value - reference;
     const qs_real abs_e = QS_FABS(e);
     const qs_real beyond = e * m->step_sign;
 
@@ -45,6 +47,8 @@ void qs_axis_metrics_update(qs_axis_metrics *m, qs_real t, qs_real value)
     update_band(&m->settled_since_5, abs_e, m->band_5, t);
     if (beyond > m->peak_beyond)
         m->peak_beyond = beyond;
+    if (abs_e > m->max_abs)
+        m->max_abs = abs_e;
     m->t_prev = t;
     m->abs_prev = abs_e;
     m->e_last = e;
@@ -63,6 +67,7 @@ void qs_axis_metrics_finish(const qs_axis_metrics *m, qs_axis_result *out)
     out->settling_time_5pct = m->settled_since_5;
     out->overshoot_pct = abs_step > 0 ? 100 * m->peak_beyond / abs_step : 0;
     out->final_error = m->e_last;
+    out->max_abs_error = m->max_abs;
 }
 
 void qs_control_metrics_init(qs_control_metrics *m, qs_real offset)
@@ -104,4 +109,44 @@ void qs_control_metrics_finish(const qs_control_metrics *m, qs_control_result *o
     out->effort = m->effort;
     out->total_variation = m->total_variation;
     out->sign_changes_per_s = duration > 0 ? (qs_real)m->sign_changes / duration : 0;
+}
+
+void qs_tracking_metrics_init(qs_tracking_metrics *m)
+{
+    m->max_position2 = m->yaw_ise = m->yaw_e_prev = m->yaw_max = 0;
+    m->t_first = m->t_prev = 0;
+    m->n = m->ticks = m->saturated_ticks = 0;
+}
+
+/* One sample of the position error e (m) and the yaw error (rad, wrapped here). */
+void qs_tracking_metrics_update(qs_tracking_metrics *m, qs_real t, const qs_real e[3],
+                                qs_real yaw_error)
+{
+    const qs_real e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    const qs_real y = qs_wrap_pi(yaw_error);
+    if (m->n == 0)
+        m->t_first = t;
+    else
+        m->yaw_ise += QS_R(0.5) * (t - m->t_prev) * (y * y + m->yaw_e_prev * m->yaw_e_prev);
+    if (e2 > m->max_position2)
+        m->max_position2 = e2;
+    if (QS_FABS(y) > m->yaw_max)
+        m->yaw_max = QS_FABS(y);
+    m->yaw_e_prev = y;
+    m->t_prev = t;
+    m->n += 1;
+}
+
+/* The tracking block; the 3-D RMS comes from the three axes' ISE (same samples, same rule). */
+void qs_tracking_metrics_finish(const qs_tracking_metrics *m, const qs_axis_metrics *x,
+                                const qs_axis_metrics *y, const qs_axis_metrics *z,
+                                qs_tracking_result *out)
+{
+    const qs_real duration = m->t_prev - m->t_first;
+    const qs_real ise = x->ise + y->ise + z->ise;
+    out->rms_position = duration > 0 ? QS_SQRT(ise / duration) : QS_SQRT(m->max_position2);
+    out->max_position = QS_SQRT(m->max_position2);
+    out->rms_yaw = duration > 0 ? QS_SQRT(m->yaw_ise / duration) : QS_FABS(m->yaw_e_prev);
+    out->max_yaw = m->yaw_max;
+    out->saturated_fraction = m->ticks > 0 ? (qs_real)m->saturated_ticks / (qs_real)m->ticks : 0;
 }

@@ -28,13 +28,17 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
     return steps / record_every + 1;
 }
 
-/* Classical fourth-order Runge-Kutta over [t, t + h], input and turbulence held, disturbances
- * and gust at t, t + h/2, t + h. */
-static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
-                     const qs_wind_state *ws, qs_real t, qs_real h, qs_real x[12],
-                     const qs_real input[4])
+
+/* Classical fourth-order Runge-Kutta over [t, t + h] on the plant's n states, input and
+ * turbulence held, disturbances and gust at t, t + h/2, t + h. Inlined with a constant n for the
+ * paper's plant (rk4_step), so that its loops keep constant bounds. */
+static inline void rk4_step_n(const qs_scenario *sc, const int n, qs_sinusoid_stepper *stepper,
+                              const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
+                              const qs_real input[8])
 {
-    qs_real k1[12], k2[12], k3[12], k4[12], tmp[12], gamma_0[6], gamma_half[6], gamma_1[6];
+    qs_real k1[QS_PLANT_MAX_STATE], k2[QS_PLANT_MAX_STATE], k3[QS_PLANT_MAX_STATE];
+    qs_real k4[QS_PLANT_MAX_STATE], tmp[QS_PLANT_MAX_STATE];
+    qs_real gamma_0[6], gamma_half[6], gamma_1[6];
     qs_real wind_0[3] = {0, 0, 0}, wind_half[3] = {0, 0, 0}, wind_1[3] = {0, 0, 0};
     int i;
     qs_sinusoids_rk4(stepper, &sc->disturbance, gamma_0, gamma_half, gamma_1);
@@ -48,58 +52,62 @@ static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
                 wind_half[i] = wind_1[i] = wind_0[i];
         }
     }
-    qs_plant_derivative(&sc->plant, x, input, gamma_0, wind_0, k1);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, wind_half, k2);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_half, wind_half, k3);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
-    qs_plant_derivative(&sc->plant, tmp, input, gamma_1, wind_1, k4);
-    for (i = 0; i < 12; ++i)
+    qs_plant_eval(sc, x, input, gamma_0, wind_0, k1);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
+    qs_plant_eval(sc, tmp, input, gamma_half, wind_half, k2);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
+    qs_plant_eval(sc, tmp, input, gamma_half, wind_half, k3);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
+    qs_plant_eval(sc, tmp, input, gamma_1, wind_1, k4);
+    for (i = 0; i < n; ++i)
         x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
-/* The domain of the model: |theta|, |phi| < pi/2 and every state finite. */
-static int state_status(const qs_real x[12])
+static void rk4_step(const qs_scenario *sc, int n, qs_sinusoid_stepper *stepper,
+                     const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
+                     const qs_real input[8])
 {
-    int i;
-    for (i = 0; i < 12; ++i)
-        if (!is_finite(x[i]))
-            return QS_DOMAIN_NONFINITE;
-    if (QS_FABS(x[QS_THETA]) >= QS_PI / 2 || QS_FABS(x[QS_PHI]) >= QS_PI / 2)
-        return QS_DOMAIN_TILT;
-    return QS_OK;
+    if (n == QS_NSTATE)
+        rk4_step_n(sc, QS_NSTATE, stepper, ws, t, h, x, input);
+    else
+        rk4_step_n(sc, n, stepper, ws, t, h, x, input);
 }
 
-static int input_status(const qs_real input[4])
+static int input_status(const qs_real *input, int n)
 {
     int i;
-    for (i = 0; i < 4; ++i)
+    for (i = 0; i < n; ++i)
         if (!is_finite(input[i]))
             return QS_DOMAIN_NONFINITE;
     return QS_OK;
 }
 
-static void metrics_init(qs_run_metrics *m, const qs_scenario *sc)
+static void metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setpoint *sp)
 {
-    const qs_set_points *ref = &sc->controller.reference;
     const qs_real *x0 = sc->sim.state0;
-    qs_axis_metrics_init(&m->x, ref->x_d, x0[QS_X]);
-    qs_axis_metrics_init(&m->y, ref->y_d, x0[QS_Y]);
-    qs_axis_metrics_init(&m->z, ref->z_d, x0[QS_Z]);
-    qs_axis_metrics_init(&m->psi, ref->psi_d, x0[QS_PSI]);
-    qs_control_metrics_init(&m->u, sc->plant.m * sc->plant.g);
+    const qs_real hover = sc->plant_model == QS_PLANT_RIGID_BODY
+                          ? sc->vehicle.mass * sc->vehicle.g : sc->plant.m * sc->plant.g;
+    qs_axis_metrics_init(&m->x, sp->position[0], x0[QS_X]);
+    qs_axis_metrics_init(&m->y, sp->position[1], x0[QS_Y]);
+    qs_axis_metrics_init(&m->z, sp->position[2], x0[QS_Z]);
+    qs_axis_metrics_init(&m->psi, sp->yaw, x0[QS_PSI]);
+    qs_control_metrics_init(&m->u, hover);
     qs_control_metrics_init(&m->tau_theta, 0);
     qs_control_metrics_init(&m->tau_phi, 0);
     qs_control_metrics_init(&m->tau_psi, 0);
+    qs_tracking_metrics_init(&m->tracking);
 }
 
-static void metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12], const qs_real in[4])
+static void metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
+                           const qs_setpoint *sp, const qs_real in[4])
 {
-    qs_axis_metrics_update(&m->x, t, x[QS_X]);
-    qs_axis_metrics_update(&m->y, t, x[QS_Y]);
-    qs_axis_metrics_update(&m->z, t, x[QS_Z]);
-    qs_axis_metrics_update(&m->psi, t, x[QS_PSI]);
+    const qs_real e[3] = {x[QS_X] - sp->position[0], x[QS_Y] - sp->position[1],
+                          x[QS_Z] - sp->position[2]};
+    qs_axis_metrics_update(&m->x, t, x[QS_X], sp->position[0]);
+    qs_axis_metrics_update(&m->y, t, x[QS_Y], sp->position[1]);
+    qs_axis_metrics_update(&m->z, t, x[QS_Z], sp->position[2]);
+    qs_axis_metrics_update(&m->psi, t, x[QS_PSI], sp->yaw);
+    qs_tracking_metrics_update(&m->tracking, t, e, x[QS_PSI] - sp->yaw);
     qs_control_metrics_update(&m->u, t, in[QS_U]);
     qs_control_metrics_update(&m->tau_theta, t, in[QS_TAU_THETA]);
     qs_control_metrics_update(&m->tau_phi, t, in[QS_TAU_PHI]);
@@ -116,17 +124,41 @@ static void metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
     qs_control_metrics_finish(&m->tau_theta, &out->tau_theta);
     qs_control_metrics_finish(&m->tau_phi, &out->tau_phi);
     qs_control_metrics_finish(&m->tau_psi, &out->tau_psi);
+    qs_tracking_metrics_finish(&m->tracking, &m->x, &m->y, &m->z, &out->tracking);
 }
 
-static void write_record(qs_record *rec, qs_real t, const qs_real x[12], const qs_real in[4],
-                         const qs_real diag[12], const qs_real wind[3])
+/* What the loop holds between control ticks besides the plant input. */
+typedef struct {
+    qs_real input[4];      /* the command in the paper's units (recorded, metrics) */
+    qs_real moment[3];     /* rigid body: the body moment commanded */
+    qs_real diag[12];
+    int saturated;
+} held_command;
+
+static void write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const qs_real *x,
+                         const qs_real paper[12], const held_command *held,
+                         const qs_setpoint *sp, const qs_real wind[3])
 {
     int i;
     rec->t = t;
-    for (i = 0; i < 12; ++i) rec->state[i] = x[i];
-    for (i = 0; i < 4; ++i) rec->input[i] = in[i];
-    for (i = 0; i < 12; ++i) rec->diag[i] = diag[i];
+    for (i = 0; i < 12; ++i) rec->state[i] = paper[i];
+    for (i = 0; i < 4; ++i) rec->input[i] = held->input[i];
+    for (i = 0; i < 12; ++i) rec->diag[i] = held->diag[i];
     for (i = 0; i < 3; ++i) rec->wind[i] = wind[i];
+    for (i = 0; i < 3; ++i) rec->reference[i] = sp->position[i];
+    rec->reference[3] = sp->yaw;
+    if (sc->plant_model == QS_PLANT_RIGID_BODY) {
+        const int rotors = sc->vehicle.rotors.n_rotors;
+        for (i = 0; i < 3; ++i) rec->moment[i] = held->moment[i];
+        for (i = 0; i < 8; ++i) rec->rotor_speed[i] = i < rotors ? x[QS_RB_ROTOR + i] : 0;
+        for (i = 0; i < 4; ++i) rec->quaternion[i] = x[QS_RB_Q + i];
+        rec->saturated = (qs_real)held->saturated;
+    } else {   /* the paper's plant has none of these: zeros */
+        for (i = 0; i < 3; ++i) rec->moment[i] = 0;
+        for (i = 0; i < 8; ++i) rec->rotor_speed[i] = 0;
+        for (i = 0; i < 4; ++i) rec->quaternion[i] = 0;
+        rec->saturated = 0;
+    }
 }
 
 /* Whether a record is written before the next control tick (steps i .. i + substeps - 1),
@@ -141,32 +173,88 @@ static int records_until_tick(const qs_record *records, size_t record_every, siz
     return next < i + substeps;
 }
 
-/* Measurement noise: one stream per state component, from the run's seed. */
-typedef struct {
-    qs_rng rng[12];
-    int any;
-} noise_state;
-
-static void noise_init(noise_state *ns, const qs_noise_params *p, uint64_t seed)
+/* The tick log's entry of one control tick: what the controller was given and what it returned. */
+static void log_tick(qs_tick_record *tick, const qs_scenario *sc, qs_real t, qs_real dt,
+                     const qs_measurement *seen, const qs_setpoint *sp, const qs_command *command,
+                     const held_command *held, const qs_real plant_input[8], int status)
 {
+    const int rotors = sc->plant_model == QS_PLANT_RIGID_BODY ? sc->vehicle.rotors.n_rotors : 0;
     int i;
-    ns->any = 0;
-    for (i = 0; i < 12; ++i) {
-        qs_rng_init(&ns->rng[i], seed, (uint32_t)(QS_STREAM_NOISE + i));
-        ns->any |= p->std[i] != 0 || p->bias[i] != 0;
-    }
+    tick->t = t;
+    tick->dt = dt;
+    tick->measurement = *seen;
+    tick->setpoint = *sp;
+    tick->command = *command;
+    for (i = 0; i < 12; ++i) tick->diag[i] = held->diag[i];
+    for (i = 0; i < 3; ++i) tick->moment[i] = rotors ? held->moment[i] : 0;
+    for (i = 0; i < 8; ++i) tick->rotor_speed[i] = i < rotors ? plant_input[i] : 0;
+    tick->status = status;
+    tick->saturated = held->saturated;
 }
 
-/* What the controller sees: truth + bias + N(0, std^2); the truth is what is recorded. */
-static void measure(noise_state *ns, const qs_noise_params *p, const qs_real x[12],
-                    qs_real meas[12])
+/* One control tick: measure, update the controller, turn its command into the plant input, and
+ * log it when tick is not NULL. Returns the status. */
+static int control_tick(const qs_scenario *sc, qs_controller_memory *memory,
+                        qs_sensor_state *sensor, qs_real t, qs_real dt, const qs_real *x,
+                        const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
+                        qs_real plant_input[8], held_command *held, qs_tick_record *tick)
 {
-    int i;
-    for (i = 0; i < 12; ++i) {
-        meas[i] = x[i] + p->bias[i];
-        if (p->std[i] != 0)
-            meas[i] += p->std[i] * (qs_real)qs_rng_normal(&ns->rng[i]);
+    const qs_controller_params *ctl = &sc->controller;
+    const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
+    const int with_rotation = qs_controller_reads_rotation(ctl->kind);
+    qs_measurement truth, noisy;
+    const qs_measurement *seen = &truth;
+    qs_command command = {QS_COMMAND_EULER, 0, {0, 0, 0}};
+    int status;
+
+    qs_plant_measure(sc, x, with_rotation, &truth);
+    if (ctl->wants_specific_force) {
+        qs_real gamma[6], w_now[3];
+        qs_sinusoids_eval(&sc->disturbance, t, 0, gamma);
+        qs_wind_eval(wind, &sc->wind, t, w_now);
+        qs_plant_specific_force(sc, x, plant_input, gamma, w_now, truth.specific_force);
     }
+    if (sensor->any) {
+        qs_sensor_measure(sensor, &sc->noise, sc->plant_model, with_rotation, &truth, &noisy);
+        seen = &noisy;
+    }
+    status = qs_controller_update(ctl, memory, t, dt, seen, sp, &command,
+                                  want_diag || tick ? held->diag : NULL);
+    if (status != QS_OK) {
+        if (tick)
+            log_tick(tick, sc, t, dt, seen, sp, &command, held, plant_input, status);
+        return status;
+    }
+    if (rigid) {
+        held->saturated = qs_command_to_rotor_speeds(ctl, seen, &command, held->moment,
+                                                     plant_input);
+        held->input[QS_U] = command.thrust;
+        if (command.kind == QS_COMMAND_EULER) {
+            held->input[QS_TAU_THETA] = command.torque[0];
+            held->input[QS_TAU_PHI] = command.torque[1];
+            held->input[QS_TAU_PSI] = command.torque[2];
+        } else {
+            qs_euler_accel_from_moment(ctl->model.inertia, seen, command.torque,
+                                       &held->input[QS_TAU_THETA]);
+        }
+        status = input_status(plant_input, sc->vehicle.rotors.n_rotors);
+    } else {
+        qs_command_to_paper_input(ctl, seen, &command, plant_input);
+        held->input[QS_U] = plant_input[QS_U];
+        held->input[QS_TAU_THETA] = plant_input[QS_TAU_THETA];
+        held->input[QS_TAU_PHI] = plant_input[QS_TAU_PHI];
+        held->input[QS_TAU_PSI] = plant_input[QS_TAU_PSI];
+    }
+    if (tick)
+        log_tick(tick, sc, t, dt, seen, sp, &command, held, plant_input, QS_OK);
+    if (status == QS_OK)
+        status = input_status(held->input, 4);
+    return status;
+}
+
+size_t qs_tick_count(const qs_sim_config *sim)
+{
+    return config_valid(sim) ? (size_t)control_ticks(sim) + 1 : 0;
 }
 
 /* Runs one scenario. records may be NULL (metrics only); otherwise it must hold
@@ -174,72 +262,100 @@ static void measure(noise_state *ns, const qs_noise_params *p, const qs_real x[1
 int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
                 size_t record_every, qs_run_summary *summary)
 {
+    return qs_simulate_ticks(sc, records, capacity, record_every, NULL, 0, summary);
+}
+
+/* The same, logging every control tick into ticks when it is not NULL (then it must hold
+ * qs_tick_count(&scenario->sim) entries; summary->n_steps tells how many were flown). */
+int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity,
+                      size_t record_every, qs_tick_record *ticks, size_t tick_capacity,
+                      qs_run_summary *summary)
+{
     const qs_sim_config *sim = &sc->sim;
+    const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
     qs_controller_memory memory;
     qs_run_metrics metrics;
     qs_wind_state wind;
     qs_sinusoid_stepper stepper;
-    noise_state noise;
-    qs_real x[12], meas[12], input[4] = {0, 0, 0, 0}, diag[12] = {0}, w_now[3];
+    qs_sensor_state sensor;
+    qs_setpoint sp;
+    held_command held;
+    qs_real x[QS_PLANT_MAX_STATE], paper_buffer[12], plant_input[8], w_now[3];
+    const qs_real *paper;
     qs_real h, control_dt;
     size_t steps, i, n_records = 0, wind_every;
-    int status = QS_OK, j;
+    int status = QS_OK, drift = QS_OK, j, n;
 
     summary->n_records = summary->n_steps = 0;
     summary->fail_time = 0;
     for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
-    if (!config_valid(sim)) {
+    for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
+    if (!config_valid(sim) || !qs_plant_valid(sc)) {
         summary->status = QS_ERROR_CONFIG;
         return QS_ERROR_CONFIG;
     }
-    if (records && (record_every == 0 || capacity < qs_record_count(sim, record_every))) {
+    if ((records && (record_every == 0 || capacity < qs_record_count(sim, record_every)))
+        || (ticks && tick_capacity < qs_tick_count(sim))) {
         summary->status = QS_ERROR_CAPACITY;
         return QS_ERROR_CAPACITY;
     }
+    n = qs_plant_state_size(sc);
     control_dt = 1 / sim->control_rate_hz;
     h = control_dt / (qs_real)sim->substeps;
     steps = (size_t)control_ticks(sim) * (size_t)sim->substeps;
-    for (j = 0; j < 12; ++j) x[j] = sim->state0[j];
+    qs_plant_initial_state(sc, x);
+    for (j = 0; j < 8; ++j)   /* the rotors' command before the first tick: their speeds */
+        plant_input[j] = rigid && j < sc->vehicle.rotors.n_rotors ? x[QS_RB_ROTOR + j] : 0;
+    for (j = 0; j < 4; ++j) held.input[j] = 0;
+    for (j = 0; j < 3; ++j) held.moment[j] = 0;
+    for (j = 0; j < 12; ++j) held.diag[j] = 0;
+    held.saturated = 0;
     qs_controller_reset(&memory);
-    metrics_init(&metrics, sc);
-    qs_wind_init(&wind, &sc->wind, sc->seed, x);
+    qs_reference_eval(&sc->reference, 0, &sp);
+    metrics_init(&metrics, sc, &sp);
+    qs_wind_init(&wind, &sc->wind, sc->seed, qs_plant_velocity(sc, x));
     wind_every = sc->wind.update_hz > 0 ? (size_t)(1 / (h * sc->wind.update_hz) + QS_R(0.5)) : 1;
     if (wind_every < 1)
         wind_every = 1;
     qs_sinusoid_stepper_init(&stepper, &sc->disturbance, h);
-    noise_init(&noise, &sc->noise, sc->seed);
+    qs_sensor_init(&sensor, &sc->noise, sc->seed);
 
     for (i = 0; i <= steps; ++i) {
         const qs_real t = (qs_real)i * h;
-        status = state_status(x);
+        paper = qs_plant_paper_state(sc, x, paper_buffer);
+        if (i > 0 && sc->reference.kind != QS_REFERENCE_SETPOINT)   /* a set-point is constant */
+            qs_reference_eval(&sc->reference, t, &sp);
+        if (status == QS_OK)   /* the state's own domain first, then the last step's drift */
+            status = qs_plant_status(sc, x, paper);
+        if (status == QS_OK)
+            status = drift;
         if (status == QS_OK && i % (size_t)sim->substeps == 0) {
-            const qs_real *seen = x;
-            if (noise.any) {
-                measure(&noise, &sc->noise, x, meas);
-                seen = meas;
-            }
-            status = qs_controller_update(&sc->controller, &memory, t, control_dt, seen, input,
-                                          records_until_tick(records, record_every, i,
-                                                             (size_t)sim->substeps)
-                                          ? diag : NULL);
-            if (status == QS_OK)
-                status = input_status(input);
+            status = control_tick(sc, &memory, &sensor, t, control_dt, x, &sp, &wind,
+                                  records_until_tick(records, record_every, i,
+                                                     (size_t)sim->substeps),
+                                  plant_input, &held,
+                                  ticks ? &ticks[i / (size_t)sim->substeps] : NULL);
+            metrics.tracking.ticks += 1;
+            metrics.tracking.saturated_ticks += held.saturated;
         }
         if (records && n_records < capacity && (i % record_every == 0 || status != QS_OK)) {
             qs_wind_eval(&wind, &sc->wind, t, w_now);
-            write_record(&records[n_records++], t, x, input, diag, w_now);
+            write_record(&records[n_records++], sc, t, x, paper, &held, &sp, w_now);
         }
         if (status != QS_OK) {
             summary->fail_time = t;
-            for (j = 0; j < 12; ++j) summary->fail_state[j] = x[j];
+            for (j = 0; j < 12; ++j) summary->fail_state[j] = paper[j];
+            for (j = 0; rigid && j < sc->vehicle.rotors.n_rotors; ++j)
+                summary->fail_rotor_speed[j] = x[QS_RB_ROTOR + j];
             break;
         }
-        metrics_update(&metrics, t, x, input);
+        metrics_update(&metrics, t, paper, &sp, held.input);
         if (i == steps)
             break;
-        rk4_step(sc, &stepper, &wind, t, h, x, input);
+        rk4_step(sc, n, &stepper, &wind, t, h, x, plant_input);
+        drift = qs_plant_after_step(sc, x);
         if ((i + 1) % wind_every == 0)
-            qs_wind_step(&wind, &sc->wind, x, (qs_real)wind_every * h);
+            qs_wind_step(&wind, &sc->wind, qs_plant_velocity(sc, x), (qs_real)wind_every * h);
         summary->n_steps += 1;
     }
     metrics_finish(&metrics, &summary->metrics);

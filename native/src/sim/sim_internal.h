@@ -3,6 +3,7 @@
 #ifndef QUADSMC_SIM_INTERNAL_H
 #define QUADSMC_SIM_INTERNAL_H
 
+#include "quadsmc.h"
 #include "../internal.h"
 
 /* The sinusoids over the RK4 steps of a run, without a sin/cos per channel and step: sin and cos
@@ -32,9 +33,90 @@ typedef struct {
     int active;              /* 0 when there is no wind at all (mean, turbulence and gust off) */
 } qs_wind_state;
 
-qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real state[12]);
-void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12]);
-void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt);
+qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real velocity[3]);
+void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed,
+                  const qs_real velocity[3]);
+void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real velocity[3], qs_real dt);
 void qs_wind_eval(const qs_wind_state *ws, const qs_wind_config *w, qs_real t, qs_real wind[3]);
+
+/* The plant interface (plant.c): the state of either plant in one array of
+ * qs_plant_state_size reals, and the plant input in one array of 8 (the paper's u, tau_theta,
+ * tau_phi, tau_psi, or the rigid body's rotor-speed commands). */
+enum { QS_PLANT_MAX_STATE = QS_RB_MAX_STATE };
+
+int qs_plant_valid(const qs_scenario *sc);
+
+static inline int qs_plant_state_size(const qs_scenario *sc)
+{
+    return sc->plant_model == QS_PLANT_RIGID_BODY ? QS_RB_ROTOR + sc->vehicle.rotors.n_rotors
+                                                  : QS_NSTATE;
+}
+
+void qs_plant_initial_state(const qs_scenario *sc, qs_real *x);
+void qs_plant_eval(const qs_scenario *sc, const qs_real *x, const qs_real input[8],
+                   const qs_real gamma[6], const qs_real wind[3], qs_real *x_dot);
+int qs_plant_after_step(const qs_scenario *sc, qs_real *x);
+/* 0 when every value is finite: v * 0 is 0 for a finite v and NaN for an infinite or NaN one,
+ * so one test covers the sum. */
+static inline int qs_any_nonfinite(const qs_real *x, int n)
+{
+    qs_real probe = 0;
+    int i;
+    for (i = 0; i < n; ++i)
+        probe += x[i] * 0;
+    return probe - probe != 0;
+}
+
+/* The rigid body's domain besides finiteness: rotor speeds within their limits (they cannot
+ * leave them under the clipped first-order lag, so leaving them means the integration failed),
+ * and RotorPy's out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s. */
+static inline int qs_rigid_body_status(const qs_rigid_body_params *p, const qs_real *x)
+{
+    const qs_real slack = QS_R(1e-6) * p->rotor_speed_max;
+    const qs_real *v = &x[QS_RB_V], *w = &x[QS_RB_W];
+    int i;
+    for (i = 0; i < p->rotors.n_rotors; ++i) {
+        const qs_real speed = x[QS_RB_ROTOR + i];
+        if (speed < p->rotor_speed_min - slack || speed > p->rotor_speed_max + slack)
+            return QS_DOMAIN_ROTOR;
+    }
+    if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > QS_R(1e4)
+        || w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > QS_R(1e4))
+        return QS_DOMAIN_SPEED;
+    return QS_OK;
+}
+
+/* The domain of the model: every state finite; the paper's plant |theta|, |phi| < pi/2; the
+ * rigid body's limits above. */
+static inline int qs_plant_status(const qs_scenario *sc, const qs_real *x, const qs_real paper[12])
+{
+    if (sc->plant_model == QS_PLANT_RIGID_BODY) {
+        if (qs_any_nonfinite(x, qs_plant_state_size(sc)))
+            return QS_DOMAIN_NONFINITE;
+        return qs_rigid_body_status(&sc->vehicle, x);
+    }
+    if (qs_any_nonfinite(x, QS_NSTATE))
+        return QS_DOMAIN_NONFINITE;
+    if (QS_FABS(paper[QS_THETA]) >= QS_PI / 2 || QS_FABS(paper[QS_PHI]) >= QS_PI / 2)
+        return QS_DOMAIN_TILT;
+    return QS_OK;
+}
+
+const qs_real *qs_plant_paper_state(const qs_scenario *sc, const qs_real *x, qs_real buffer[12]);
+const qs_real *qs_plant_velocity(const qs_scenario *sc, const qs_real *x);
+void qs_plant_measure(const qs_scenario *sc, const qs_real *x, int with_rotation,
+                      qs_measurement *out);
+void qs_plant_specific_force(const qs_scenario *sc, const qs_real *x, const qs_real input[8],
+                             const qs_real gamma[6], const qs_real wind[3], qs_real f[3]);
+
+/* The sensor model (sensor.c): truth + bias + N(0, std^2), one random stream per component. */
+typedef struct {
+    qs_rng rng[15];   /* the 12 state components, then the accelerometer's three axes */
+    int any;          /* 0 when every std and bias is zero (the truth is used as it is) */
+} qs_sensor_state;
+
+void qs_sensor_init(qs_sensor_state *s, const qs_noise_params *p, uint64_t seed);
+void qs_sensor_measure(qs_sensor_state *s, const qs_noise_params *p, int plant_model,
+                       int with_rotation, const qs_measurement *truth, qs_measurement *out);
 
 #endif /* QUADSMC_SIM_INTERNAL_H */

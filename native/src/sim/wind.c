@@ -28,20 +28,20 @@ void qs_dryden_generate(qs_dryden_state *st, const qs_dryden_params *p, qs_real 
 }
 
 /* Frozen-field airspeed (dryden.md): fixed, or V = max(|v - W_mean|, v_min). */
-qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real state[12])
+qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const qs_real velocity[3])
 {
     qs_real speed2 = 0;
     int i;
     if (w->airspeed_fixed)
         return w->airspeed;
     for (i = 0; i < 3; ++i) {
-        const qs_real d = state[QS_X_DOT + i] - mean[i];
+        const qs_real d = velocity[i] - mean[i];
         speed2 += d * d;
     }
     return qs_dryden_airspeed(&w->dryden, QS_SQRT(speed2));
 }
 
-void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real state[12])
+void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real velocity[3])
 {
     ws->heading_cos = QS_COS(w->mean_heading);
     ws->heading_sin = QS_SIN(w->mean_heading);
@@ -49,7 +49,7 @@ void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, con
     ws->mean[1] = w->mean_speed * ws->heading_sin;
     ws->mean[2] = 0;
     ws->active = w->mean_speed != 0 || w->turbulence || w->gust.duration > 0;
-    ws->airspeed_used = qs_wind_airspeed(w, ws->mean, state);
+    ws->airspeed_used = qs_wind_airspeed(w, ws->mean, velocity);
     ws->turbulence[0] = ws->turbulence[1] = ws->turbulence[2] = 0;
     if (w->turbulence) {
         qs_real out[6];
@@ -62,12 +62,12 @@ void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, con
 /* Advance the turbulence by dt (one or more plant steps). The filter coefficients follow the
  * airspeed, updated when it has changed by more than airspeed_tolerance (relative): the
  * normalised state is kept, so the variance stays sigma^2 whatever the airspeed does. */
-void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real state[12], qs_real dt)
+void qs_wind_step(qs_wind_state *ws, const qs_wind_config *w, const qs_real velocity[3], qs_real dt)
 {
     qs_real out[6], v;
     if (!w->turbulence)
         return;
-    v = qs_wind_airspeed(w, ws->mean, state);
+    v = qs_wind_airspeed(w, ws->mean, velocity);
     if (QS_FABS(v - ws->airspeed_used) > w->airspeed_tolerance * ws->airspeed_used)
         ws->airspeed_used = v;
     qs_dryden_step(&ws->dryden, &w->dryden, ws->airspeed_used, dt, out);

@@ -4,75 +4,79 @@ cluster, resumable, summarised in runs.csv, summary.json, envelope.png and distr
     from quadsmc.montecarlo import run_montecarlo
     run_montecarlo("paper-dryden", runs=1000, seed=1, out_dir="mc",
                    varies=["plant.m=uniform(0.8,1.2)"])
+
+Everything that can be refused is refused before anything is written (the scenario, every run's
+drawn values, the memory the chunks and the merge need, --out, the scheduler); then --out is
+locked for the run, damaged files in it are recomputed, and the chunks are computed, each saved
+whole as it completes, so that Ctrl-C (exit 130) or a crash loses at most the chunks in flight.
 """
 from __future__ import annotations
 
 import os
-import sys
-import time
-from typing import Callable, List, Optional, Sequence
-
-import numpy as np
+import threading
+from typing import Callable, Optional, Sequence
 
 from .. import __version__
+from .._core import ffi
+from ..progress import Progress
 from ..scenario import Scenario, ScenarioError, load_scenario
+from .cluster import check_worker_memory, compute_on_cluster, connect, parse_scheduler
 from .dists import parse_varies
-from .engine import (ChunkResult, Spec, chunk_path, compute_chunk, draw_all, make_spec,
-                     prepare, record_every, run_scenarios)
-from .plots import distributions_figure, envelope_figure
-from .summary import merge, summary, write_runs_csv, write_summary
+from .engine import (Cancelled, Layout, Spec, check_chunk_memory, check_merge_memory,
+                     compute_chunk, draw_all, make_spec, plan)
+from .plots import envelope_figure, distributions_figure
+from .store import (Trajectories, check_out_dir, chunk_path, locked, merge_chunks, prepare,
+                    save_chunk, writing)
+from .summary import summary, write_runs_csv, write_summary
 
-__all__ = ["run_montecarlo", "compute_chunk", "load_trajectories"]
+__all__ = ["run_montecarlo", "compute_chunk", "load_trajectories", "Interrupted", "chunk_path"]
 
-
-class Progress:
-    """A one-line progress bar on a terminal; silent otherwise."""
-
-    def __init__(self, total: int, stream=None) -> None:
-        self.total, self.done = total, 0
-        self.stream = stream if stream is not None else sys.stderr
-        self.active = hasattr(self.stream, "isatty") and self.stream.isatty() and total > 0
-        self.start = time.perf_counter()
-
-    def advance(self, by: int = 1) -> None:
-        self.done += by
-        if not self.active:
-            return
-        width = 30
-        filled = int(width * self.done / self.total)
-        elapsed = time.perf_counter() - self.start
-        eta = elapsed / self.done * (self.total - self.done) if self.done else 0.0
-        self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total}"
-                          f" chunks, {elapsed:.0f} s elapsed, ~{eta:.0f} s left ")
-        self.stream.flush()
-        if self.done >= self.total:
-            self.stream.write("\n")
+LABEL = "quadsmc montecarlo"
 
 
-def _compute_local(out_dir: str, spec: Spec, missing: Sequence[int], threads: int,
-                   progress: Progress) -> None:
-    for chunk in missing:
-        compute_chunk(spec, chunk, threads).save(chunk_path(out_dir, chunk))
-        progress.advance()
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a run; the message says what is saved and that rerunning resumes."""
 
 
-def _compute_dask(out_dir: str, spec: Spec, missing: Sequence[int], address: str,
-                  progress: Progress) -> None:
-    """Each missing chunk a task on the cluster; the client writes each as it completes."""
-    try:
-        from dask.distributed import Client, as_completed
-    except ImportError:
-        raise ScenarioError("--scheduler needs Dask: pip install 'quadsmc[dask]'") from None
-    try:
-        client = Client(address, timeout="10s")
-    except (OSError, TimeoutError) as exc:
-        raise ScenarioError(f"--scheduler {address!r}: cannot connect ({exc})") from None
-    with client:
-        futures = {client.submit(compute_chunk, spec, chunk, 1, pure=False): chunk
-                   for chunk in missing}
-        for future in as_completed(futures):
-            future.result().save(chunk_path(out_dir, futures[future]))
-            progress.advance()
+def _compute_local(out_dir: str, spec: Spec, layout: Layout, missing: Sequence[int],
+                   threads: int, progress: Progress, saved: list) -> None:
+    """The chunks in a worker thread, so that the main thread takes Ctrl-C at once and sets the
+    batch core's cancel flag: the runs in flight finish, the chunk in flight is dropped."""
+    cancel = ffi.new("int *")
+    failure: list = []
+    # An Event, not Thread.join: Ctrl-C during a timed join can mark the running thread stopped
+    # (CPython's bpo-45274 handler in threading.py), and the process would exit mid-save.
+    finished = threading.Event()
+
+    def work() -> None:
+        try:
+            for chunk in missing:
+                if cancel[0]:
+                    return
+                result = compute_chunk(spec, chunk, threads, layout, cancel)
+                save_chunk(out_dir, chunk, result, len(saved), spec.chunks)
+                saved.append(chunk)
+                progress.advance(len(spec.chunk_runs(chunk)))
+        except Cancelled:
+            pass
+        except BaseException as exc:  # noqa: BLE001 - handed to the main thread
+            failure.append(exc)
+        finally:
+            finished.set()
+
+    threading.Thread(target=work, name="quadsmc-montecarlo", daemon=True).start()
+    interrupted = False
+    while True:
+        try:
+            if finished.wait(0.05):
+                break
+        except KeyboardInterrupt:
+            cancel[0] = 1   # read by qs_batch_run before each run; the worker ends soon
+            interrupted = True
+    if failure:
+        raise failure[0]
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: str,
@@ -80,57 +84,95 @@ def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: st
                    varies: Sequence[str] = (), workers: Optional[int] = None,
                    scheduler: Optional[str] = None, keep_hz: Optional[float] = None,
                    chunk_size: int = 0, log: Optional[Callable[[str], None]] = None) -> dict:
-    """Runs (or resumes) a Monte Carlo study into out_dir and returns summary.json's content."""
+    """Runs (or resumes) a Monte Carlo study into out_dir and returns summary.json's content.
+    Raises ScenarioError for anything refused (before the run starts: nothing is written),
+    Interrupted on Ctrl-C."""
     log = log or (lambda message: None)
     base = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     spec = make_spec(base, runs, seed, controllers, parse_varies(varies), keep_hz, chunk_size)
     workers = (os.cpu_count() or 1) if workers is None else workers
-    if not 1 <= workers <= 256:
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
         raise ScenarioError(f"--workers = {workers!r}: must be an integer from 1 to 256")
+    check_out_dir(out_dir)
+    if scheduler is not None:
+        parse_scheduler(scheduler)
+    check_merge_memory(spec, None)   # a lower bound, before the runs are checked
     draws = draw_all(spec)
-    run_scenarios(spec, base, draws, range(runs))   # every drawn value valid before any work
-    os.makedirs(out_dir, exist_ok=True)
-    missing = prepare(out_dir, spec)
+    with Progress(spec.runs if spec.varies else 1, "runs checked", LABEL) as checking:
+        layout = plan(spec, base, draws, checking.advance)
+    check_chunk_memory(spec, layout)
+    check_merge_memory(spec, layout)
+    client = connect(scheduler) if scheduler is not None else None
+    try:
+        if client is not None:
+            check_worker_memory(client, spec, layout)
+        with writing(out_dir):
+            os.makedirs(out_dir, exist_ok=True)
+        with locked(out_dir):
+            return _run(out_dir, spec, base, layout, draws, workers, client, scheduler, log)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, workers: int,
+         client, scheduler: Optional[str], log: Callable[[str], None]) -> dict:
+    missing = prepare(out_dir, spec, layout, log)
     if len(missing) < spec.chunks:
         log(f"resuming: {spec.chunks - len(missing)} of {spec.chunks} chunks already done")
-    progress = Progress(len(missing))
-    if scheduler:
-        _compute_dask(out_dir, spec, missing, scheduler, progress)
-    else:
-        _compute_local(out_dir, spec, missing, workers, progress)
-    arrays = merge([ChunkResult.load(chunk_path(out_dir, c)).arrays
-                    for c in range(spec.chunks)])
-    every = record_every(base, keep_hz)
-    dt = every / (base.sim.control_rate_hz * base.sim.substeps)
-    t = np.arange(arrays[f"envelope_{spec.controllers[0]}"].shape[1]) * dt
-    meta = {"quadsmc": __version__, "scenario": base.name, "runs": runs, "seed": seed,
+    saved = list(range(spec.chunks - len(missing)))
+    todo = sum(len(spec.chunk_runs(c)) for c in missing)
+    chunks_dir = os.path.join(out_dir, "chunks")
+    try:
+        with Progress(todo, "runs", LABEL) as progress:
+            if client is not None:
+                def save(chunk, result):
+                    save_chunk(out_dir, chunk, result, len(saved), spec.chunks)
+                    saved.append(chunk)
+                    progress.advance(len(spec.chunk_runs(chunk)))
+                compute_on_cluster(client, scheduler, spec, layout, missing, save)
+            else:
+                _compute_local(out_dir, spec, layout, missing, workers, progress, saved)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted: {len(saved)} of {spec.chunks} chunks are saved in "
+                          f"{chunks_dir}; run the same command again to resume") from None
+    try:
+        with Progress(spec.chunks, "chunks merged", LABEL) as progress:
+            arrays = merge_chunks(out_dir, spec, layout, progress.advance)
+        return _write_outputs(out_dir, spec, base, layout, draws, arrays, log)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted while writing the results; all {spec.chunks} chunks "
+                          f"are saved in {chunks_dir}: run the same command again to "
+                          "finish") from None
+
+
+def _write_outputs(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict,
+                   arrays: dict, log: Callable[[str], None]) -> dict:
+    meta = {"quadsmc": __version__, "scenario": base.name, "runs": spec.runs, "seed": spec.seed,
             "controllers": list(spec.controllers), "varies": [v.text() for v in spec.varies],
             "chunk_size": spec.chunk_size, "chunks": spec.chunks}
-    write_runs_csv(os.path.join(out_dir, "runs.csv"), spec.controllers, arrays["runs"],
-                   arrays["seeds"], draws, arrays)
+    path = os.path.join(out_dir, "runs.csv")
+    with writing(path, "the chunks are kept: run the same command again to finish"):
+        write_runs_csv(path, spec.controllers, arrays["runs"], arrays["seeds"], draws, arrays)
     data = summary(spec.controllers, arrays, meta)
-    write_summary(os.path.join(out_dir, "summary.json"), data)
-    title = f"{base.name}: {runs} runs, seed {seed}" + (
+    path = os.path.join(out_dir, "summary.json")
+    with writing(path, "the chunks are kept: run the same command again to finish"):
+        write_summary(path, data)
+    title = f"{base.name}: {spec.runs} runs, seed {spec.seed}" + (
         "; " + ", ".join(v.text() for v in spec.varies) if spec.varies else "")
-    envelope_figure(os.path.join(out_dir, "envelope.png"), base, spec.controllers, t, arrays,
-                    title)
-    distributions_figure(os.path.join(out_dir, "distributions.png"), spec.controllers, arrays,
-                         title)
+    path = os.path.join(out_dir, "envelope.png")
+    with writing(path, "the chunks are kept: run the same command again to finish"):
+        envelope_figure(path, base, spec.controllers, layout.envelope_dt, arrays, title)
+    path = os.path.join(out_dir, "distributions.png")
+    with writing(path, "the chunks are kept: run the same command again to finish"):
+        distributions_figure(path, spec.controllers, arrays, title,
+                             tracking=base.reference.kind != "setpoint")
     log(f"wrote {out_dir}/runs.csv, summary.json, envelope.png and distributions.png")
     return data
 
 
-def load_trajectories(out_dir: str, controller: str) -> List[np.ndarray]:
-    """The kept trajectories (--keep-trajectories) of every chunk, in run order: arrays
-    [run, sample, column] with the columns of quadsmc.core.RECORD_COLUMNS."""
-    out = []
-    chunk = 0
-    while os.path.exists(chunk_path(out_dir, chunk)):
-        arrays = ChunkResult.load(chunk_path(out_dir, chunk)).arrays
-        key = f"trajectories_{controller}"
-        if key not in arrays:
-            raise ScenarioError(f"{out_dir}: no trajectories kept for {controller} "
-                                "(run with --keep-trajectories HZ)")
-        out.append(arrays[key])
-        chunk += 1
-    return out
+def load_trajectories(out_dir: str, controller: str) -> Trajectories:
+    """The kept trajectories (--keep-trajectories) of a complete run, chunk by chunk in run
+    order: item k is chunk k's array [run, sample, column] with the columns of
+    quadsmc.core.RECORD_COLUMNS, read from its file only when asked for (see Trajectories)."""
+    return Trajectories(out_dir, controller)

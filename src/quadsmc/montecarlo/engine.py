@@ -1,33 +1,48 @@
-"""The Monte Carlo engine: runs drawn and validated up front, computed chunk by chunk through the
-batch core (or as Dask tasks), each chunk written atomically so an interrupted run resumes."""
+"""The Monte Carlo engine: every run drawn and validated up front (plan), then computed chunk by
+chunk through the batch core (compute_chunk), here or as a Dask task.
+
+Runs may differ in length and in plant rate (--vary sim.duration, sim.control_rate_hz,
+sim.substeps, or anything else that changes a run's record count or spacing): each run is recorded
+at its own steps, arrays are padded with NaN to the longest run, and the envelope samples every
+run on one time grid (docs/montecarlo.md)."""
 from __future__ import annotations
 
+import dataclasses
+import functools
 import hashlib
 import json
-import os
 from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from .. import core
 from .._core import ffi, lib
-from ..output import atomic_path
+from ..limits import MEMORY_SHARE, available_memory, check_memory, human_bytes
 from ..scenario import Scenario, ScenarioError, load_scenario, scenario_to_toml, with_values
 from ..simulate import metrics_dict
 from .dists import Vary
 
-ENVELOPE_HZ = 5.0      # x, y, z kept at this rate for envelope.png when no trajectories are kept
+ENVELOPE_HZ = 5.0      # x, y, z kept at about this rate for envelope.png
 ENVELOPE_COLUMNS = (1, 2, 3)   # x, y, z in a record
 AXES = ("x", "y", "z", "psi")
 CONTROLS = ("u", "tau_theta", "tau_phi", "tau_psi")
+BATCH_CANCELLED = -2   # qs_batch_run: the cancel flag stopped the batch
+TRAJECTORY_DTYPE = np.float32
+ENVELOPE_DTYPE = np.float32
+
+
+class Cancelled(Exception):
+    """The caller's cancel flag stopped a chunk; nothing of it is kept."""
 
 
 def metric_names() -> List[str]:
-    """Every metric of a run's metrics.json, flattened: x.iae, ..., controls.u.effort, ..."""
-    from ..simulate import AXIS_METRICS, CONTROL_METRICS
+    """Every metric of a run's metrics.json, flattened: x.iae, ..., controls.u.effort, ...,
+    tracking.rms_position, ..."""
+    from ..simulate import AXIS_METRICS, CONTROL_METRICS, TRACKING_METRICS
     return ([f"{a}.{m}" for a in AXES for m in AXIS_METRICS]
-            + [f"controls.{c}.{m}" for c in CONTROLS for m in CONTROL_METRICS])
+            + [f"controls.{c}.{m}" for c in CONTROLS for m in CONTROL_METRICS]
+            + [f"tracking.{m}" for m in TRACKING_METRICS])
 
 
 def flatten_metrics(metrics: Dict[str, Any]) -> List[float]:
@@ -67,7 +82,12 @@ class Spec:
         return range(chunk * self.chunk_size, min(self.runs, (chunk + 1) * self.chunk_size))
 
     def base(self) -> Scenario:
-        return load_scenario(self.scenario_toml)
+        return _base(self.scenario_toml)
+
+
+@functools.lru_cache(maxsize=4)
+def _base(scenario_toml: str) -> Scenario:
+    return load_scenario(scenario_toml)
 
 
 def run_seeds(seed: int, runs: Sequence[int]) -> List[int]:
@@ -79,7 +99,9 @@ def run_seeds(seed: int, runs: Sequence[int]) -> List[int]:
     return out
 
 
+@functools.lru_cache(maxsize=4)
 def draw_all(spec: Spec) -> Dict[str, np.ndarray]:
+    """Every run's value of every --vary (drawn once per process: chunks take their slices)."""
     return {v.key: v.draw(spec.seed, k, spec.runs) for k, v in enumerate(spec.varies)}
 
 
@@ -87,112 +109,277 @@ def _plain(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
+def run_scenario(base: Scenario, draws: Dict[str, np.ndarray], run: int, seed: int) -> Scenario:
+    """The validated scenario of one run: base + its drawn values + its seed. A value the
+    scenario rules reject is reported with the run and the --vary it came from."""
+    overrides = {k: _plain(v[run]) for k, v in draws.items()}
+    overrides["sim.seed"] = seed
+    try:
+        return with_values(base, overrides)
+    except ScenarioError as exc:
+        raise ScenarioError(f"--vary: run {run} drew a value the scenario rejects: {exc}") \
+            from None
+
+
 def run_scenarios(spec: Spec, base: Scenario, draws: Dict[str, np.ndarray],
                   runs: Sequence[int]) -> List[Scenario]:
-    """The validated scenario of each run: base + its drawn values + its seed. A value the
-    scenario rules reject is reported with the run and the --vary it came from."""
-    seeds = run_seeds(spec.seed, runs)
-    out = []
-    for r, s in zip(runs, seeds):
-        overrides = {k: _plain(v[r]) for k, v in draws.items()}
-        overrides["sim.seed"] = s
-        try:
-            out.append(with_values(base, overrides))
-        except ScenarioError as exc:
-            raise ScenarioError(f"--vary: run {r} drew a value the scenario rejects: {exc}") \
-                from None
-    return out
+    return [run_scenario(base, draws, r, s) for r, s in zip(runs, run_seeds(spec.seed, runs))]
 
 
 def record_every(sc: Scenario, keep_hz: Optional[float]) -> int:
+    """Plant steps between kept records: the --keep-trajectories rate, else ENVELOPE_HZ."""
     plant_hz = sc.sim.control_rate_hz * sc.sim.substeps
     return max(1, int(round(plant_hz / (keep_hz or ENVELOPE_HZ))))
 
 
+@dataclass(frozen=True)
+class Recording:
+    """How one run is recorded: every `every`-th of its `steps` plant steps of `h` seconds,
+    `count` records (qs_record_count)."""
+    every: int
+    count: int
+    steps: int
+    h: float
+
+    @property
+    def spacing(self) -> float:
+        return self.every * self.h
+
+    @property
+    def t_end(self) -> float:
+        return self.steps * self.h
+
+
+def recording(sc: Scenario, keep_hz: Optional[float]) -> Recording:
+    config = ffi.new("qs_sim_config *")
+    config.duration = sc.sim.duration
+    config.control_rate_hz = sc.sim.control_rate_hz
+    config.substeps = sc.sim.substeps
+    every = record_every(sc, keep_hz)
+    return Recording(every=every, count=int(lib.qs_record_count(config, every)),
+                     steps=int(lib.qs_record_count(config, 1)) - 1,
+                     h=(1.0 / sc.sim.control_rate_hz) / sc.sim.substeps)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The shape of every chunk's arrays, the same for all chunks: records_per_run (the longest
+    run's records), the envelope's grid (envelope_dt apart, envelope_samples for the longest
+    run) and whether runs differ in length or record spacing."""
+    records_per_run: int
+    envelope_dt: float
+    envelope_samples: int
+    varied_length: bool
+    varied_spacing: bool
+
+
+def _envelope_dt(base: Scenario, keep_hz: Optional[float]) -> float:
+    rec = recording(base, keep_hz)
+    stride = 1 if keep_hz is None else max(1, int(round(1.0 / ENVELOPE_HZ / rec.spacing)))
+    return rec.spacing * stride
+
+
+def _envelope_samples(t_end: float, dt: float) -> int:
+    return int(np.floor(t_end / dt + 1e-9)) + 1
+
+
+def _stride(dt: float, spacing: float) -> int:
+    """Records per envelope sample when the envelope grid is on the run's records, else 0."""
+    ratio = dt / spacing
+    stride = int(round(ratio))
+    return stride if stride >= 1 and abs(ratio - stride) <= 1e-9 * ratio else 0
+
+
+def plan(spec: Spec, base: Scenario, draws: Optional[Dict[str, np.ndarray]] = None,
+         advance: Callable[[int], None] = lambda n: None) -> Layout:
+    """Validates every run's scenario before any work (a rejected value stops the command, naming
+    the run and the key) and returns the chunks' layout. Without --vary the runs differ in their
+    seed only, so one run stands for all."""
+    draws = draw_all(spec) if draws is None else draws
+    dt = _envelope_dt(base, spec.keep_hz)
+    first = recording(base, spec.keep_hz)
+    longest, samples = first.count, _envelope_samples(first.t_end, dt)
+    lengths, spacings = {first.t_end}, {first.spacing}
+    runs = range(spec.runs) if spec.varies else range(1)
+    step = 4096
+    for start in range(0, len(runs), step):
+        block = runs[start:start + step]
+        for r, s in zip(block, run_seeds(spec.seed, block)):
+            rec = recording(run_scenario(base, draws, r, s), spec.keep_hz)
+            longest = max(longest, rec.count)
+            samples = max(samples, _envelope_samples(rec.t_end, dt))
+            lengths.add(rec.t_end)
+            spacings.add(rec.spacing)
+        advance(len(block))
+    return Layout(records_per_run=longest, envelope_dt=dt, envelope_samples=samples,
+                  varied_length=len(lengths) > 1,
+                  varied_spacing=max(spacings) - min(spacings) > 1e-12 * max(spacings))
+
+
+def chunk_bytes(spec: Spec, layout: Layout, runs: int) -> int:
+    """Memory one chunk of `runs` runs needs while computed (compute_chunk): the core's float64
+    records of one controller at a time, the kept float32 trajectories and envelopes of all
+    controllers, metrics and the C scenarios."""
+    record = lib.QS_NRECORD * layout.records_per_run
+    per_controller = (layout.envelope_samples * 3 * 4 + (len(metric_names()) + 5) * 8
+                      + (record * 4 if spec.keep_hz else 0))
+    per_run = (record * 8 + len(spec.controllers) * per_controller
+               + 2 * ffi.sizeof("qs_scenario") + ffi.sizeof("qs_run_summary"))
+    return runs * per_run
+
+
+def merge_bytes(spec: Spec, layout: Optional[Layout]) -> int:
+    """Memory the merge and the figures need: every run's metrics (and a copy with settling
+    times held), status and envelope, and the figures' float64 working copies of one axis."""
+    samples = layout.envelope_samples if layout else 0
+    per_controller = (2 * len(metric_names()) + 4) * 8 + samples * 3 * 4
+    per_run = len(spec.controllers) * per_controller + 16 + 8 * len(spec.varies) + 2 * samples * 8
+    return spec.runs * per_run
+
+
+def check_chunk_memory(spec: Spec, layout: Layout, where: str = "") -> None:
+    need = chunk_bytes(spec, layout, spec.chunk_size)
+    per_run = chunk_bytes(spec, layout, 1)
+    available = available_memory() or 0
+    fit = int(MEMORY_SHARE * available // per_run) if per_run else 0
+    remedy = ("keep fewer samples (a lower --keep-trajectories HZ or a shorter sim.duration) or "
+              f"put fewer runs in a chunk (--chunk-size {max(1, fit)} fits)" if spec.keep_hz
+              else f"use a shorter sim.duration or --chunk-size {max(1, fit)}")
+    check_memory(need, f"a chunk of {spec.chunk_size} runs{where} "
+                 f"({human_bytes(per_run)} a run)", remedy)
+
+
+def check_merge_memory(spec: Spec, layout: Optional[Layout]) -> None:
+    per_run = merge_bytes(dataclasses.replace(spec, runs=1), layout)
+    fit = int(MEMORY_SHARE * (available_memory() or 0) // per_run)
+    check_memory(merge_bytes(spec, layout), f"--runs {spec.runs}: the merge of every run's "
+                 "metrics and envelope", f"use fewer --runs (about {fit} fit)")
+
+
 @dataclass
 class ChunkResult:
-    """Per controller: metrics[run, metric], status[run], fail_time[run], envelope[run, k, xyz]
-    and, with --keep-trajectories, trajectories[run, k, record column]."""
+    """Per controller: metrics[run, metric], status[run], fail_time[run], n_records[run],
+    t_end[run] (the run's end: its last step, or its fail time), envelope[run, k, xyz] on the
+    layout's grid and, with --keep-trajectories, trajectories[run, k, record column]; runs, seeds
+    and identity (the run's fingerprint and the chunk index)."""
     arrays: Dict[str, np.ndarray]
 
-    def save(self, path: str) -> None:
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as f:
-                np.savez(f, **self.arrays)
 
-    @classmethod
-    def load(cls, path: str) -> "ChunkResult":
-        with np.load(path) as data:
-            return cls({k: data[k] for k in data.files})
+def _envelope(records: np.ndarray, n: int, rec: Recording, ok: bool, dt: float,
+              out: np.ndarray) -> None:
+    """One run's x, y, z on the envelope grid: its own records when the grid falls on them,
+    else linear interpolation between them (runs whose record spacing differs)."""
+    if n == 0:
+        return
+    stride = _stride(dt, rec.spacing)
+    if ok and stride:
+        samples = records[:n:stride][:, ENVELOPE_COLUMNS]
+        out[: len(samples)] = samples
+        return
+    t = records[:n, 0]
+    grid = np.arange(_envelope_samples(float(t[-1]), dt)) * dt
+    for k, column in enumerate(ENVELOPE_COLUMNS):
+        out[: len(grid), k] = np.interp(grid, t, records[:n, column])
 
 
-def compute_chunk(spec: Spec, chunk: int, threads: int = 1) -> ChunkResult:
-    """One chunk: its runs for every controller through the batch core (qs_batch_run)."""
+def _check_cancel(cancel) -> None:
+    if cancel is not None and cancel[0]:
+        raise Cancelled()
+
+
+def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Layout] = None,
+                  cancel=None) -> ChunkResult:
+    """One chunk: its runs for every controller through the batch core (qs_batch_run). `cancel`
+    (a cffi int*, or None) stops it between runs when set: Cancelled is raised."""
     base = spec.base()
+    layout = layout if layout is not None else plan(spec, base)
+    check_chunk_memory(spec, layout)
     runs = spec.chunk_runs(chunk)
     scenarios = run_scenarios(spec, base, draw_all(spec), runs)
-    every = record_every(base, spec.keep_hz)
+    recordings = [recording(sc, spec.keep_hz) for sc in scenarios]
+    groups: Dict[int, List[int]] = {}
+    for i, rec in enumerate(recordings):   # one batch per record spacing
+        groups.setdefault(rec.every, []).append(i)
+    n, names = len(scenarios), metric_names()
     arrays: Dict[str, np.ndarray] = {}
     for controller in spec.controllers:
-        n = len(scenarios)
-        c_array = ffi.new("qs_scenario[]", n)
-        for i, sc in enumerate(scenarios):
-            c_array[i] = core.to_c(sc, controller)[0]
-        per_run = lib.qs_record_count(ffi.addressof(c_array[0].sim), every)
-        records = np.zeros((n, per_run, lib.QS_NRECORD))
-        summaries = ffi.new("qs_run_summary[]", n)
-        status = lib.qs_batch_run(c_array, n, threads,
-                                  ffi.cast("qs_record *", ffi.from_buffer(records)), per_run,
-                                  every, summaries)
-        if status != 0:
-            raise RuntimeError(f"batch core failed (status {status}) on chunk {chunk}")
-        metrics = np.array([flatten_metrics(metrics_dict(summaries[i], controller, base.name))
-                            for i in range(n)])
+        metrics = np.empty((n, len(names)))
+        status = np.empty(n, dtype=np.int64)
+        fail_time = np.empty(n)
+        n_records = np.empty(n, dtype=np.int64)
+        t_end = np.empty(n)
+        envelope = np.full((n, layout.envelope_samples, 3), np.nan, dtype=ENVELOPE_DTYPE)
+        trajectories = (np.full((n, layout.records_per_run, lib.QS_NRECORD), np.nan,
+                                dtype=TRAJECTORY_DTYPE) if spec.keep_hz else None)
+        for every, members in groups.items():
+            _check_cancel(cancel)
+            capacity = max(recordings[i].count for i in members)
+            c_array = core.to_c_array([scenarios[i] for i in members], controller)
+            records = np.full((len(members), capacity, lib.QS_NRECORD), np.nan)
+            summaries = ffi.new("qs_run_summary[]", len(members))
+            code = lib.qs_batch_run(c_array, len(members), threads,
+                                    ffi.cast("qs_record *", ffi.from_buffer(records)), capacity,
+                                    every, summaries, cancel if cancel is not None else ffi.NULL)
+            if code == BATCH_CANCELLED:
+                raise Cancelled()
+            if code != 0:
+                raise ScenarioError(f"chunk {chunk}: the batch core refused {code} of its runs "
+                                    "(status {}); the runs passed validation, so this is a bug"
+                                    .format(code if code < 0 else "configuration or capacity"))
+            for k, i in enumerate(members):
+                s = summaries[k]
+                metrics[i] = flatten_metrics(metrics_dict(s, controller, base.name))
+                status[i], fail_time[i], n_records[i] = s.status, s.fail_time, s.n_records
+                t_end[i] = recordings[i].t_end if s.status == 0 else s.fail_time
+                _envelope(records[k], int(s.n_records), recordings[i], s.status == 0,
+                          layout.envelope_dt, envelope[i])
+                if trajectories is not None:
+                    trajectories[i, :capacity] = records[k]
+            del records
         arrays[f"metrics_{controller}"] = metrics
-        arrays[f"status_{controller}"] = np.array([summaries[i].status for i in range(n)])
-        arrays[f"fail_time_{controller}"] = np.array([summaries[i].fail_time for i in range(n)])
-        arrays[f"n_records_{controller}"] = np.array([summaries[i].n_records for i in range(n)])
-        envelope = records[:, :, ENVELOPE_COLUMNS].astype(np.float32)
-        for i in range(n):  # after a domain exit there are no samples
-            envelope[i, summaries[i].n_records:] = np.nan
+        arrays[f"status_{controller}"] = status
+        arrays[f"fail_time_{controller}"] = fail_time
+        arrays[f"n_records_{controller}"] = n_records
+        arrays[f"t_end_{controller}"] = t_end
         arrays[f"envelope_{controller}"] = envelope
-        if spec.keep_hz:
-            arrays[f"trajectories_{controller}"] = records.astype(np.float32)
-    arrays["runs"] = np.array(list(runs))
+        if trajectories is not None:
+            arrays[f"trajectories_{controller}"] = trajectories
+    arrays["runs"] = np.array(list(runs), dtype=np.int64)
     arrays["seeds"] = np.array(run_seeds(spec.seed, runs), dtype=np.uint64)
+    arrays["identity"] = np.array(chunk_identity(spec, chunk))
     return ChunkResult(arrays)
 
 
-def chunk_path(out_dir: str, chunk: int) -> str:
-    return os.path.join(out_dir, "chunks", f"chunk-{chunk:05d}.npz")
+def chunk_identity(spec: Spec, chunk: int) -> str:
+    """What a chunk file is a part of: the run's fingerprint and the chunk's index."""
+    return f"{spec.fingerprint()}/{chunk}"
 
 
-def prepare(out_dir: str, spec: Spec) -> List[int]:
-    """The chunks still to compute. A directory holding another Monte Carlo run is refused."""
-    manifest = os.path.join(out_dir, "chunks", "manifest.json")
-    if os.path.exists(manifest):
-        with open(manifest, encoding="utf-8") as f:
-            previous = json.load(f).get("fingerprint")
-        if previous != spec.fingerprint():
-            raise ScenarioError(f"--out {out_dir}: holds chunks of a different Monte Carlo run "
-                                "(scenario, runs, seed, controllers, --vary or "
-                                "--keep-trajectories differ); use another --out or delete "
-                                f"{os.path.join(out_dir, 'chunks')}")
-    else:
-        from ..output import write_json
-        write_json(manifest, {"fingerprint": spec.fingerprint(), "runs": spec.runs,
-                              "seed": spec.seed, "chunk_size": spec.chunk_size,
-                              "controllers": list(spec.controllers),
-                              "varies": [v.text() for v in spec.varies]})
-    return [c for c in range(spec.chunks) if not os.path.exists(chunk_path(out_dir, c))]
+def chunk_shapes(spec: Spec, layout: Layout, chunk: int) -> Dict[str, Tuple[Tuple[int, ...], str]]:
+    """Each array of a chunk file: its shape and dtype kind ('f', 'i', 'u', 'U')."""
+    n = len(spec.chunk_runs(chunk))
+    shapes: Dict[str, Tuple[Tuple[int, ...], str]] = {
+        "runs": ((n,), "i"), "seeds": ((n,), "u"), "identity": ((), "U")}
+    for c in spec.controllers:
+        shapes.update({f"metrics_{c}": ((n, len(metric_names())), "f"),
+                       f"status_{c}": ((n,), "i"), f"fail_time_{c}": ((n,), "f"),
+                       f"n_records_{c}": ((n,), "i"), f"t_end_{c}": ((n,), "f"),
+                       f"envelope_{c}": ((n, layout.envelope_samples, 3), "f")})
+        if spec.keep_hz:
+            shapes[f"trajectories_{c}"] = ((n, layout.records_per_run, lib.QS_NRECORD), "f")
+    return shapes
 
 
 def make_spec(scenario: Scenario, runs: int, seed: int, controllers: Sequence[str],
               varies: Sequence[Vary], keep_hz: Optional[float], chunk_size: int = 0) -> Spec:
-    if not 1 <= runs <= 10_000_000:
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) \
+            or not 1 <= runs <= 10_000_000:
         raise ScenarioError(f"--runs = {runs!r}: must be an integer from 1 to 10000000")
-    if not 0 <= seed < 2 ** 63:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
+            or not 0 <= seed < 2 ** 63:
         raise ScenarioError(f"--seed = {seed!r}: must be an integer from 0 to 2^63 - 1")
+    if not controllers:
+        raise ScenarioError("--controller: name at least one controller")
     for c in controllers:
         if c not in core.CONTROLLERS:
             raise ScenarioError(f"--controller = {c!r}: must be one of "
@@ -202,7 +389,11 @@ def make_spec(scenario: Scenario, runs: int, seed: int, controllers: Sequence[st
         if not (np.isfinite(keep_hz) and 0 < keep_hz <= plant_hz):
             raise ScenarioError(f"--keep-trajectories = {keep_hz!r}: must be a rate in Hz "
                                 f"> 0 and <= the plant rate {plant_hz:g} Hz")
-    chunk_size = chunk_size or max(1, min(250, -(-runs // 8)))
-    return Spec(scenario_toml=scenario_to_toml(scenario), runs=runs, seed=seed,
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) \
+            or not 0 <= chunk_size <= 1_000_000:
+        raise ScenarioError(f"--chunk-size = {chunk_size!r}: must be an integer from 1 to "
+                            "1000000 (0: the default)")
+    chunk_size = int(chunk_size) or max(1, min(250, -(-runs // 8)))
+    return Spec(scenario_toml=scenario_to_toml(scenario), runs=int(runs), seed=int(seed),
                 controllers=tuple(dict.fromkeys(controllers)), varies=tuple(varies),
-                keep_hz=keep_hz, chunk_size=chunk_size)
+                keep_hz=None if keep_hz is None else float(keep_hz), chunk_size=chunk_size)

@@ -1,14 +1,22 @@
-"""runs.csv and summary.json from the chunks of a Monte Carlo run."""
+"""runs.csv and summary.json from the merged chunks of a Monte Carlo run.
+
+runs.csv keeps every run's raw metrics (settling times by the standard definition). summary.json
+and the figures use the runs that stayed in the model's domain only, and of the settling times only
+those settled and held (quadsmc.simulate.settled_and_held: the band entered at least
+SETTLING_HOLD_S before the run's end)."""
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Sequence
+from typing import Any, Dict, Sequence
 
 import numpy as np
 
 from ..core import STATUS_CAUSES
-from ..output import write_json, write_text
+from ..output import atomic_path, write_json
+from ..simulate import SETTLING_HOLD_S, settled_and_held
 from .engine import metric_names
+
+SETTLING_SUFFIXES = (".settling_time_2pct", ".settling_time_5pct")
 
 
 def _fmt(v: Any) -> str:
@@ -28,22 +36,41 @@ def _status_text(code: int) -> str:
 def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seeds: np.ndarray,
                    draws: Dict[str, np.ndarray], arrays: Dict[str, np.ndarray]) -> None:
     """A row per run and controller: run, seed, controller, the varied values, status,
-    fail_time, then every metric flattened (y.settling_time_2pct, controls.u.effort, ...)."""
+    fail_time, every metric flattened (y.settling_time_2pct, controls.u.effort, ...), then t_end
+    (the run's end: its last step, or its fail time). Written row by row."""
     names = metric_names()
-    header = ["run", "seed", "controller"] + list(draws) + ["status", "fail_time"] + names
-    lines = [",".join(header)]
-    for controller in controllers:
-        metrics = arrays[f"metrics_{controller}"]
-        status = arrays[f"status_{controller}"]
-        fail = arrays[f"fail_time_{controller}"]
-        for i, run in enumerate(runs):
-            row = [int(run), int(seeds[i]), controller]
-            row += [draws[k][run] for k in draws]
-            row += [_status_text(status[i]), float(fail[i]) if status[i] else None]
-            row += [float(v) for v in metrics[i]]
-            lines.append(",".join(_fmt(v.item() if isinstance(v, np.generic) else v)
-                                  for v in row))
-    write_text(path, "\n".join(lines) + "\n")
+    header = ["run", "seed", "controller"] + list(draws) + ["status", "fail_time"] + names \
+        + ["t_end"]
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(",".join(header) + "\n")
+            for controller in controllers:
+                metrics = arrays[f"metrics_{controller}"]
+                status = arrays[f"status_{controller}"]
+                fail = arrays[f"fail_time_{controller}"]
+                t_end = arrays[f"t_end_{controller}"]
+                for i, run in enumerate(runs):
+                    row = [int(run), int(seeds[i]), controller]
+                    row += [draws[k][run] for k in draws]
+                    row += [_status_text(status[i]), float(fail[i]) if status[i] else None]
+                    row += [float(v) for v in metrics[i]]
+                    row.append(float(t_end[i]))
+                    f.write(",".join(_fmt(v.item() if isinstance(v, np.generic) else v)
+                                     for v in row) + "\n")
+
+
+def held_metrics(arrays: Dict[str, np.ndarray], controller: str) -> np.ndarray:
+    """The controller's metrics[run, metric] with every settling time that was not settled and
+    held (settled_and_held against the run's end) set to NaN, like a run that never settled."""
+    metrics = arrays[f"metrics_{controller}"].copy()
+    t_end = arrays[f"t_end_{controller}"]
+    for j, name in enumerate(metric_names()):
+        if name.endswith(SETTLING_SUFFIXES):
+            column = metrics[:, j]
+            for i in np.flatnonzero(np.isfinite(column)):
+                if not settled_and_held(float(column[i]), float(t_end[i])):
+                    column[i] = np.nan
+    return metrics
 
 
 def _stats(values: np.ndarray) -> Dict[str, Any]:
@@ -61,32 +88,36 @@ def _stats(values: np.ndarray) -> Dict[str, Any]:
 
 def summary(controllers: Sequence[str], arrays: Dict[str, np.ndarray],
             meta: Dict[str, Any]) -> Dict[str, Any]:
-    """Per controller and metric: n, missing (never settled), mean, std, p5, p50, p95 and worst
-    (the value of largest magnitude), over the runs that stayed in the model's domain; and the
-    count of runs that left it."""
+    """Per controller: runs, domain_exits (with their causes) and included_runs (the others);
+    per metric over the included runs: n, missing (null: never settled, or for settling times
+    not held), mean, std, p5, p50, p95 and worst (the value of largest magnitude); settling
+    times also give not_held (settled by the standard definition, not held)."""
+    meta = {**meta, "included": "runs that left the model's domain are left out of every "
+                                "metric (domain_exits counts them)",
+            "settling_hold_s": SETTLING_HOLD_S,
+            "settling_rule": "a settling time counts only when the band was held "
+                             f"{SETTLING_HOLD_S:g} s before the run's end (t_end in runs.csv)"}
     out: Dict[str, Any] = {"meta": meta}
     names = metric_names()
     for controller in controllers:
         status = arrays[f"status_{controller}"]
         ok = status == 0
-        metrics = arrays[f"metrics_{controller}"][ok]
+        raw = arrays[f"metrics_{controller}"][ok]
+        held = held_metrics(arrays, controller)[ok]
         causes: Dict[str, int] = {}
         for code in status[~ok]:
             causes[_status_text(code)] = causes.get(_status_text(code), 0) + 1
         entry: Dict[str, Any] = {"runs": int(status.size), "domain_exits": int((~ok).sum()),
-                                 "domain_exit_causes": causes, "metrics": {}}
+                                 "domain_exit_causes": causes, "included_runs": int(ok.sum()),
+                                 "metrics": {}}
         for j, name in enumerate(names):
-            entry["metrics"][name] = _stats(metrics[:, j])
+            stats = _stats(held[:, j])
+            if name.endswith(SETTLING_SUFFIXES):
+                stats["not_held"] = int(np.isfinite(raw[:, j]).sum() - stats["n"])
+            entry["metrics"][name] = stats
         out[controller] = entry
     return out
 
 
 def write_summary(path: str, data: Dict[str, Any]) -> None:
     write_json(path, data)
-
-
-def merge(chunks: List[Dict[str, np.ndarray]]) -> Dict[str, np.ndarray]:
-    """Chunk arrays concatenated along the run axis, in chunk order (kept trajectories stay in
-    the chunk files)."""
-    return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0]
-            if not k.startswith("trajectories_")}

@@ -1,0 +1,199 @@
+/* attitude.c - attitude kinematics (quadsmc_flight.h): quaternions (i, j, k, w) and rotation
+ * matrices as SciPy's Rotation; the paper's Euler angles on the rigid body,
+ *     R = Rz(psi) Rx(-phi) Ry(-theta),  theta = atan2(R20, R22), phi = asin(-R21),
+ *     psi = atan2(-R01, R11);
+ * the body rate w = W(eta) eta_dot and its inverse; and the body moment that produces given
+ * Euler-angle accelerations, M = J (W eta_ddot + W_dot eta_dot) + w x J w, and its inverse.
+ * Euler angles and rates are ordered (theta, phi, psi) throughout. The maps through W are singular
+ * at |phi| = pi/2 (cos phi = 0); the callers' domain guards keep the attitude away from it. */
+#include "flight_internal.h"
+
+/* R from q = (x, y, z, w): SciPy's from_quat (which normalises) and as_matrix, the normalisation
+ * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. */
+void qs_rotation_from_quaternion(const qs_real q[4], qs_real R[9])
+{
+    const qs_real x = q[0], y = q[1], z = q[2], w = q[3];
+    const qs_real x2 = x * x, y2 = y * y, z2 = z * z, w2 = w * w;
+    const qs_real s = 1 / (x2 + y2 + z2 + w2);
+    const qs_real s2 = 2 * s;
+    const qs_real xy = x * y, zw = z * w, xz = x * z, yw = y * w, yz = y * z, xw = x * w;
+    R[0] = (x2 - y2 - z2 + w2) * s;
+    R[1] = (xy - zw) * s2;
+    R[2] = (xz + yw) * s2;
+    R[3] = (xy + zw) * s2;
+    R[4] = (-x2 + y2 - z2 + w2) * s;
+    R[5] = (yz - xw) * s2;
+    R[6] = (xz - yw) * s2;
+    R[7] = (yz + xw) * s2;
+    R[8] = (-x2 - y2 + z2 + w2) * s;
+}
+
+/* q from a rotation R: SciPy's from_matrix for an orthogonal matrix (the largest of the diagonal
+ * and the trace picks the best-conditioned formula, first one on ties, then normalise). Unlike
+ * SciPy, a matrix that is not orthogonal is not first projected onto the rotations. */
+void qs_quaternion_from_rotation(const qs_real R[9], qs_real q[4])
+{
+    const qs_real trace = R[0] + R[4] + R[8];
+    const qs_real decision[4] = {R[0], R[4], R[8], trace};
+    qs_real norm;
+    int choice = 0, c;
+    for (c = 1; c < 4; ++c)
+        if (decision[c] > decision[choice])
+            choice = c;
+    if (choice == 3) {
+        q[0] = R[7] - R[5];
+        q[1] = R[2] - R[6];
+        q[2] = R[3] - R[1];
+        q[3] = 1 + trace;
+    } else {
+        const int i = choice, j = (i + 1) % 3, k = (j + 1) % 3;
+        q[i] = 1 - trace + 2 * R[i * 3 + i];
+        q[j] = R[j * 3 + i] + R[i * 3 + j];
+        q[k] = R[k * 3 + i] + R[i * 3 + k];
+        q[3] = R[k * 3 + j] - R[j * 3 + k];
+    }
+    norm = QS_SQRT(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (c = 0; c < 4; ++c)
+        q[c] /= norm;
+}
+
+/* R = Rz(psi) Rx(-phi) Ry(-theta):
+ *     [ cps ct - sps sph st   -sps cph   -cps st - sps sph ct ]
+ *     [ sps ct + cps sph st    cps cph   -sps st + cps sph ct ]
+ *     [ cph st                -sph        cph ct              ] */
+void qs_rotation_from_euler(const qs_real euler[3], qs_real R[9])
+{
+    const qs_real st = QS_SIN(euler[0]), ct = QS_COS(euler[0]);
+    const qs_real sph = QS_SIN(euler[1]), cph = QS_COS(euler[1]);
+    const qs_real sps = QS_SIN(euler[2]), cps = QS_COS(euler[2]);
+    const qs_real m10 = sph * st, m12 = sph * ct;   /* rows 0 and 1 of Rx(-phi) Ry(-theta) */
+    R[0] = cps * ct - sps * m10;
+    R[1] = -sps * cph;
+    R[2] = -cps * st - sps * m12;
+    R[3] = sps * ct + cps * m10;
+    R[4] = cps * cph;
+    R[5] = -sps * st + cps * m12;
+    R[6] = cph * st;
+    R[7] = -sph;
+    R[8] = cph * ct;
+}
+
+/* theta = atan2(R20, R22), phi = asin(-R21), psi = atan2(-R01, R11). phi is computed as
+ * atan2(-R21, sqrt(R20^2 + R22^2)), the same angle on a rotation (R20^2 + R21^2 + R22^2 = 1 and
+ * sqrt(R20^2 + R22^2) = cos phi >= 0), which needs no clamp against rounding, keeps its digits near
+ * |phi| = pi/2, where asin loses half of them, and calls no libm function with a domain error. */
+void qs_euler_from_rotation(const qs_real R[9], qs_real euler[3])
+{
+    euler[0] = QS_ATAN2(R[6], R[8]);
+    euler[1] = QS_ATAN2(-R[7], QS_SQRT(R[6] * R[6] + R[8] * R[8]));
+    euler[2] = QS_ATAN2(-R[1], R[4]);
+}
+
+/* The sines and cosines of theta and phi that W needs. */
+typedef struct {
+    qs_real st, ct, sph, cph;
+} qs_tilt_trig;
+
+static qs_tilt_trig tilt_trig(const qs_real euler[3])
+{
+    qs_tilt_trig t;
+    t.st = QS_SIN(euler[0]);
+    t.ct = QS_COS(euler[0]);
+    t.sph = QS_SIN(euler[1]);
+    t.cph = QS_COS(euler[1]);
+    return t;
+}
+
+/* w = W(eta) eta_dot; the columns of W (for theta_dot, phi_dot, psi_dot) are
+ * (0, -1, 0), (-ct, 0, st) and (st cph, -sph, ct cph). */
+static void apply_W(const qs_tilt_trig *t, const qs_real rate[3], qs_real w[3])
+{
+    w[0] = -t->ct * rate[1] + t->st * t->cph * rate[2];
+    w[1] = -rate[0] - t->sph * rate[2];
+    w[2] = t->st * rate[1] + t->ct * t->cph * rate[2];
+}
+
+/* eta_dot = W^-1 w: st w_x + ct w_z = cph psi_dot, ct w_x - st w_z = -phi_dot, and
+ * theta_dot = -w_y - sph psi_dot. */
+static void apply_W_inverse(const qs_tilt_trig *t, const qs_real w[3], qs_real rate[3])
+{
+    const qs_real psi_dot = (t->st * w[0] + t->ct * w[2]) / t->cph;
+    rate[0] = -w[1] - t->sph * psi_dot;
+    rate[1] = t->st * w[2] - t->ct * w[0];
+    rate[2] = psi_dot;
+}
+
+/* W_dot(eta, eta_dot) eta_dot, the part of w_dot = W eta_ddot + W_dot eta_dot that is not in the
+ * Euler accelerations. Differentiating the columns of W along eta(t):
+ *     d/dt (-ct, 0, st)            = theta_dot (st, 0, ct)
+ *     d/dt (st cph, -sph, ct cph)  = theta_dot (ct cph, 0, -st cph) + phi_dot (-st sph, -cph, -ct sph)
+ * (the theta column is constant), so with a = theta_dot, b = phi_dot, c = psi_dot
+ *     W_dot eta_dot = b d/dt(phi column) + c d/dt(psi column)
+ *                   = ( a b st + a c ct cph - b c st sph,
+ *                       -b c cph,
+ *                       a b ct - a c st cph - b c ct sph ). */
+static void euler_rate_coupling(const qs_tilt_trig *t, const qs_real rate[3], qs_real out[3])
+{
+    const qs_real a = rate[0], b = rate[1], c = rate[2];
+    out[0] = a * b * t->st + a * c * t->ct * t->cph - b * c * t->st * t->sph;
+    out[1] = -b * c * t->cph;
+    out[2] = a * b * t->ct - a * c * t->st * t->cph - b * c * t->ct * t->sph;
+}
+
+void qs_body_rate_from_euler_rate(const qs_real euler[3], const qs_real euler_rate[3],
+                                  qs_real body_rate[3])
+{
+    const qs_tilt_trig t = tilt_trig(euler);
+    apply_W(&t, euler_rate, body_rate);
+}
+
+void qs_euler_rate_from_body_rate(const qs_real euler[3], const qs_real body_rate[3],
+                                  qs_real euler_rate[3])
+{
+    const qs_tilt_trig t = tilt_trig(euler);
+    apply_W_inverse(&t, body_rate, euler_rate);
+}
+
+/* M = J (W(eta) eta_ddot + W_dot eta_dot) + w x J w (Euler's equation J w_dot + w x J w = M with
+ * w_dot = d/dt (W eta_dot)). The measurement's euler and euler_rate are used, and w = W eta_dot is
+ * computed from them rather than read from body_rate, so that this map and its inverse below are
+ * exact inverses for the rates the controller used; on a measurement built by
+ * qs_rigid_body_measure (euler_rate = W^-1 body_rate) the two agree to rounding. */
+void qs_moment_from_euler_accel(const qs_real inertia[9], const qs_measurement *m,
+                                const qs_real eta_ddot[3], qs_real moment[3])
+{
+    const qs_tilt_trig t = tilt_trig(m->euler);
+    qs_real w[3], w_dot[3], coupling[3];
+    int i;
+    apply_W(&t, m->euler_rate, w);
+    apply_W(&t, eta_ddot, w_dot);
+    euler_rate_coupling(&t, m->euler_rate, coupling);
+    for (i = 0; i < 3; ++i)
+        w_dot[i] += coupling[i];
+    qs_euler_moment(inertia, w, w_dot, moment);
+}
+
+/* eta_ddot = W^-1 (J^-1 (M - w x J w) - W_dot eta_dot), the same w as above; J^-1 by its
+ * adjugate (a singular J gives NaN accelerations). */
+void qs_euler_accel_from_moment(const qs_real inertia[9], const qs_measurement *m,
+                                const qs_real moment[3], qs_real eta_ddot[3])
+{
+    const qs_tilt_trig t = tilt_trig(m->euler);
+    qs_real w[3], Jw[3], gyro[3], net[3], w_dot[3], coupling[3], inverse[9];
+    int i;
+    apply_W(&t, m->euler_rate, w);
+    qs_mat3_vec(inertia, w, Jw);
+    qs_cross3(w, Jw, gyro);
+    for (i = 0; i < 3; ++i)
+        net[i] = moment[i] - gyro[i];
+    if (qs_mat3_inverse(inertia, inverse) == 0) {
+        for (i = 0; i < 3; ++i)
+            eta_ddot[i] = (qs_real)NAN;   /* no inertia to invert: say so rather than guess */
+        return;
+    }
+    qs_mat3_vec(inverse, net, w_dot);
+    euler_rate_coupling(&t, m->euler_rate, coupling);
+    for (i = 0; i < 3; ++i)
+        w_dot[i] -= coupling[i];
+    apply_W_inverse(&t, w_dot, eta_ddot);
+}

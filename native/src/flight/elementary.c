@@ -1,0 +1,286 @@
+/* elementary.c - exp, expm1, tanh, log and pow for the flight code, written so that no call can
+ * write errno (C99 lets libm's exp, expm1, tanh, log and pow report range and domain errors there,
+ * and newlib does: errno is its writable global reent structure, which a flight computer's code
+ * must not touch; docs/embedded.md). The one libm function called is frexp, which C99 gives no
+ * errors.
+ *
+ * Method (Cody and Waite; Muller, "Elementary Functions", ch. 11):
+ *   exp:   x = k ln 2 + r, |r| <= ln 2 / 2, ln 2 split in a high part with trailing zeros (k ln2_hi
+ *          exact) and the rest; e^r = 1 + expm1(r) by its Taylor series to the order where the
+ *          next term is below half an ulp; 2^k applied by exact multiplications by powers of two.
+ *   expm1: 2^k expm1(r) + (2^k - 1), the same reduction, the second term exact.
+ *   tanh:  tanh(|x|) = expm1(2|x|) / (expm1(2|x|) + 2), odd, 1 beyond where it rounds to 1.
+ *   log:   x = 2^k (1 + f), 1 + f in [sqrt(1/2), sqrt(2)), log(1 + f) = 2 atanh(f / (2 + f)) by
+ *          its series, the small terms added last (fdlibm's arrangement); log x kept as hi + lo.
+ *   pow:   x^e = e^(e log x) for x > 0, e log x carried in two parts (an exact product by fma).
+ * Errors against a correctly rounded result are measured in native/tests/test_elementary.c. */
+#include "flight_internal.h"
+
+#ifdef QS_USE_FLOAT
+#define LN2_HI QS_R(6.93138122558593750e-01)     /* 0x3f317180: 12 trailing zero bits */
+#define LN2_LO QS_R(9.05800061445916141e-06)
+#define EXP_ORDER 8                              /* r^9 / 9! < 2^-25 r on |r| <= ln 2 / 2 */
+#define LOG_ORDER 4                              /* f^10 / 11 < 2^-25 on |f| <= 0.172 */
+#define EXP_MAX QS_R(88.72283)                   /* e^x overflows beyond */
+#define EXP_MIN QS_R(-103.97208)                 /* e^x underflows to 0 beyond */
+#define TANH_ONE QS_R(9.1)                       /* tanh(x) rounds to 1 beyond */
+#else
+#define LN2_HI QS_R(6.93147180369123816490e-01)  /* fdlibm's ln2_hi: 32 trailing zero bits */
+#define LN2_LO QS_R(1.90821492927058770002e-10)
+#define EXP_ORDER 14                             /* r^15 / 15! < 2^-54 r */
+#define LOG_ORDER 10                             /* f^22 / 23 < 2^-54 */
+#define EXP_MAX QS_R(709.782712893384)
+#define EXP_MIN QS_R(-745.1332191019412)
+#define TANH_ONE QS_R(19.1)
+#endif
+#define INV_LN2 QS_R(1.44269504088896340736)
+#define HALF_LN2 QS_R(0.346573590279972654709)
+#define TWO_POW_60 QS_R(1152921504606846976.0)
+#define TWO_POW_M60 QS_R(8.67361737988403547206e-19)
+
+/* 1/n!, n = 2 .. 14 (the first EXP_ORDER - 1 are used) */
+static const qs_real EXPM1_COEFFICIENT[13] = {
+    QS_R(5.00000000000000000000e-1), QS_R(1.66666666666666666667e-1),
+    QS_R(4.16666666666666666667e-2), QS_R(8.33333333333333333333e-3),
+    QS_R(1.38888888888888888889e-3), QS_R(1.98412698412698412698e-4),
+    QS_R(2.48015873015873015873e-5), QS_R(2.75573192239858906526e-6),
+    QS_R(2.75573192239858906526e-7), QS_R(2.50521083854417187751e-8),
+    QS_R(2.08767569878680989792e-9), QS_R(1.60590438368216145994e-10),
+    QS_R(1.14707455977297247139e-11)
+};
+
+/* 1/(2n + 1), n = 1 .. 10 (the first LOG_ORDER are used; R of log_parts is twice the series) */
+static const qs_real LOG_COEFFICIENT[10] = {
+    QS_R(3.33333333333333333333e-1), QS_R(2.00000000000000000000e-1),
+    QS_R(1.42857142857142857143e-1), QS_R(1.11111111111111111111e-1),
+    QS_R(9.09090909090909090909e-2), QS_R(7.69230769230769230769e-2),
+    QS_R(6.66666666666666666667e-2), QS_R(5.88235294117647058824e-2),
+    QS_R(5.26315789473684210526e-2), QS_R(4.76190476190476190476e-2)
+};
+
+/* y 2^k, exactly unless the result is subnormal (then rounded at most once per factor 2^60). */
+static qs_real scale_by_power_of_two(qs_real y, long k)
+{
+    qs_real factor, base;
+    unsigned long n;
+    while (k > 60) {
+        y *= TWO_POW_60;
+        k -= 60;
+    }
+    while (k < -60) {
+        y *= TWO_POW_M60;
+        k += 60;
+    }
+    base = k < 0 ? QS_R(0.5) : 2;
+    n = (unsigned long)(k < 0 ? -k : k);
+    factor = 1;
+    while (n) {   /* base^n by squaring: every product is a power of two, exact */
+        if (n & 1u)
+            factor *= base;
+        base *= base;
+        n >>= 1;
+    }
+    return y * factor;
+}
+
+/* expm1(r) = r + r^2/2! + ... + r^EXP_ORDER/EXP_ORDER! by Horner's scheme. */
+static qs_real expm1_series(qs_real r)
+{
+    qs_real p = EXPM1_COEFFICIENT[EXP_ORDER - 2];
+    int n;
+    for (n = EXP_ORDER - 3; n >= 0; --n)
+        p = p * r + EXPM1_COEFFICIENT[n];
+    return r + r * r * p;
+}
+
+/* x = k ln 2 + r with |r| <= ln 2 / 2 (k ln2_hi exact); returns k. */
+static long reduce_ln2(qs_real x, qs_real *r)
+{
+    const long k = (long)(x * INV_LN2 + (x < 0 ? QS_R(-0.5) : QS_R(0.5)));   /* nearest */
+    *r = (x - (qs_real)k * LN2_HI) - (qs_real)k * LN2_LO;
+    return k;
+}
+
+qs_real qs_exp(qs_real x)
+{
+    qs_real r;
+    long k;
+    if (x != x)
+        return x;
+    if (x > EXP_MAX)
+        return (qs_real)HUGE_VAL;
+    if (x < EXP_MIN)
+        return 0;
+    k = reduce_ln2(x, &r);
+    return scale_by_power_of_two(1 + expm1_series(r), k);
+}
+
+/* e^x - 1 = 2^k expm1(r) + (2^k - 1), the second term exact for the k where it matters. */
+qs_real qs_expm1(qs_real x)
+{
+    qs_real r;
+    long k;
+    if (x != x)
+        return x;
+    if (x > EXP_MAX)
+        return (qs_real)HUGE_VAL;
+    if (x < -2 * TANH_ONE)   /* e^x below half an ulp of 1 */
+        return -1;
+    k = reduce_ln2(x, &r);
+    if (k == 0)
+        return expm1_series(r);
+    return (scale_by_power_of_two(1, k) - 1) + scale_by_power_of_two(expm1_series(r), k);
+}
+
+qs_real qs_tanh(qs_real x)
+{
+    const qs_real a = QS_FABS(x);
+    qs_real t, e;
+    if (x != x)
+        return x;
+    if (a >= TANH_ONE)
+        t = 1;
+    else {
+        e = qs_expm1(2 * a);
+        t = e / (e + 2);
+    }
+    return x < 0 ? -t : t;
+}
+
+/* log x as hi + lo (|lo| below an ulp of hi), for x > 0 finite: x = 2^k (1 + f), 1 + f in
+ * [sqrt(1/2), sqrt(2)), log(1 + f) = 2 atanh(s) = 2 s + s R(s^2), s = f / (2 + f), written as
+ * f - (f^2/2 - s (f^2/2 + R)) so that the small part is added last (fdlibm's e_log.c). */
+static void log_parts(qs_real x, qs_real *hi, qs_real *lo)
+{
+    qs_real m, f, s, z, big, R, hfsq, small, sum, error;
+    int k, n;
+    m = QS_FREXP(x, &k);
+    if (m < QS_R(0.70710678118654752440)) {
+        m *= 2;
+        k -= 1;
+    }
+    f = m - 1;   /* exact (Sterbenz) */
+    s = f / (2 + f);
+    z = s * s;
+    R = LOG_COEFFICIENT[LOG_ORDER - 1];
+    for (n = LOG_ORDER - 2; n >= 0; --n)
+        R = R * z + LOG_COEFFICIENT[n];
+    R *= 2 * z;
+    hfsq = QS_R(0.5) * f * f;
+    small = (qs_real)k * LN2_LO - (hfsq - s * (hfsq + R));
+    big = (qs_real)k * LN2_HI;   /* exact */
+    sum = big + f;               /* big + f = sum + error exactly (two-sum, larger first) */
+    error = QS_FABS(big) >= QS_FABS(f) ? (big - sum) + f : (f - sum) + big;
+    error += small;
+    *hi = sum + error;           /* renormalised: |lo| within half an ulp of hi */
+    *lo = (sum - *hi) + error;
+}
+
+qs_real qs_log(qs_real x)
+{
+    qs_real hi, lo;
+    if (!(x > 0))   /* 0, negative or NaN */
+        return x == 0 ? -(qs_real)HUGE_VAL : (qs_real)NAN;
+    if (x - x != 0)  /* +inf */
+        return x;
+    log_parts(x, &hi, &lo);
+    return hi + lo;
+}
+
+/* x^e = e^(e log x) with e log x carried as y + y_lo (an exact product by fma), so that the
+ * result keeps a few ulps even where |e log x| is large: e^(y + y_lo) = e^y (1 + y_lo). */
+qs_real qs_pow_positive(qs_real x, qs_real e)
+{
+    qs_real hi, lo, y, y_lo;
+    if (e == 0 || x == 1)
+        return 1;
+    if (x == 0)
+        return e > 0 ? 0 : (qs_real)HUGE_VAL;
+    if (!(x > 0) || x - x != 0 || e - e != 0)   /* NaN, infinite: the plain formula */
+        return qs_exp(e * qs_log(x));
+    log_parts(x, &hi, &lo);
+    y = e * hi;
+    y_lo = QS_FMA(e, hi, -y) + e * lo;
+    return qs_exp(y) * (1 + y_lo);
+}
+
+#ifdef QS_USE_FLOAT
+/* sin and cos in float, without newlib's sinf and cosf: their reduction of large arguments
+ * (Payne and Hanek, __kernel_rem_pio2f) costs 2.8 KB of flash and 480 bytes of stack that the
+ * flight code's arguments (angles, phases already reduced in turns) never need, and their
+ * reduction beyond pi/4 some 60 instructions. Here x = n pi/2 + r, |r| <= pi/4, with pi/2 in three
+ * floats and each step an fma (x - n pi/2 to a few ulps of r for |x| < 1e5; beyond it the result
+ * stays in [-1, 1] but loses accuracy), then the Taylor series of sin r (to r^9) or cos r (to
+ * r^10), whose next terms are below 2^-28, and the quadrant by symmetry. */
+#define PIO2_HI QS_R(1.5707963705062866)
+#define PIO2_MID QS_R(-4.3711388286737929e-08)
+#define PIO2_LO QS_R(-1.7151245100058819e-15)
+#define INV_PIO2 QS_R(0.63661977236758134)
+#define PI_OVER_4 QS_R(0.78539816339744831)
+
+static qs_real sin_kernel(qs_real r)
+{
+    const qs_real z = r * r;
+    qs_real p;
+    if (QS_FABS(r) < QS_R(2.44140625e-4))   /* 2^-12: r^3/6 is below half an ulp of r */
+        return r;
+    p = QS_FMA(z, QS_R(2.75573192239858906526e-6), QS_R(-1.98412698412698412698e-4));
+    p = QS_FMA(z, p, QS_R(8.33333333333333333333e-3));
+    p = QS_FMA(z, p, QS_R(-1.66666666666666666667e-1));
+    return QS_FMA(r * z, p, r);
+}
+
+/* cos r = w + ((1 - w) - z/2 + z^2 P(z)) with w = 1 - z/2 rounded: the rounding of w is
+ * recovered exactly ((1 - w) - z/2), so the result keeps about half an ulp (fdlibm's k_cos). */
+static qs_real cos_kernel(qs_real r)
+{
+    const qs_real z = r * r, half_z = QS_R(0.5) * z, w = 1 - half_z;
+    qs_real p = QS_FMA(z, QS_R(-2.75573192239858906526e-7), QS_R(2.48015873015873015873e-5));
+    p = QS_FMA(z, p, QS_R(-1.38888888888888888889e-3));
+    p = QS_FMA(z, p, QS_R(4.16666666666666666667e-2));
+    return w + QS_FMA(z * z, p, (1 - w) - half_z);
+}
+
+/* r and the quadrant n mod 4 of x = n pi/2 + r. */
+static int reduce_pio2(qs_real x, qs_real *r)
+{
+    qs_real n;
+    if (QS_FABS(x) <= PI_OVER_4) {
+        *r = x;
+        return 0;
+    }
+    n = (qs_real)(long)(x * INV_PIO2 + (x < 0 ? QS_R(-0.5) : QS_R(0.5)));
+    *r = QS_FMA(-n, PIO2_LO, QS_FMA(-n, PIO2_MID, QS_FMA(-n, PIO2_HI, x)));
+    return (int)((long)n & 3);
+}
+
+qs_real qs_sinf(qs_real x)
+{
+    qs_real r;
+    int quadrant;
+    if (x - x != 0)   /* infinite or NaN */
+        return x - x;
+    quadrant = reduce_pio2(x, &r);
+    switch (quadrant) {
+    case 1:  return cos_kernel(r);
+    case 2:  return -sin_kernel(r);
+    case 3:  return -cos_kernel(r);
+    default: return sin_kernel(r);
+    }
+}
+
+qs_real qs_cosf(qs_real x)
+{
+    qs_real r;
+    int quadrant;
+    if (x - x != 0)
+        return x - x;
+    quadrant = reduce_pio2(x, &r);
+    switch (quadrant) {
+    case 1:  return -sin_kernel(r);
+    case 2:  return -cos_kernel(r);
+    case 3:  return sin_kernel(r);
+    default: return cos_kernel(r);
+    }
+}
+#endif

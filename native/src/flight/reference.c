@@ -1,0 +1,301 @@
+/* reference.c - reference trajectories and their flat outputs (quadsmc_reference.h): the constant
+ * set-point, RotorPy 3.0.0's ThreeDCircularTraj and TwoDLissajous, a sinusoid per axis, and
+ * piecewise polynomials, with
+ * exact derivatives up to snap (yaw up to its acceleration). The phases of the sinusoids are wrapped
+ * in whole turns (internal.h) so that a float build keeps its accuracy on long flights. */
+#include "flight_internal.h"
+
+#define QS_PIECEWISE_MAX_DEGREE 15
+
+static void clear_setpoint(qs_setpoint *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i)
+        out->position[i] = out->velocity[i] = out->acceleration[i] = out->jerk[i] = out->snap[i] = 0;
+    out->yaw = out->yaw_rate = out->yaw_acceleration = 0;
+}
+
+static void fill_nan(qs_setpoint *out)
+{
+    const qs_real nan = (qs_real)NAN;
+    int i;
+    for (i = 0; i < 3; ++i)
+        out->position[i] = out->velocity[i] = out->acceleration[i] = out->jerk[i] = out->snap[i] = nan;
+    out->yaw = out->yaw_rate = out->yaw_acceleration = nan;
+}
+
+/* One axis of a sinusoid p = offset + amplitude sin(phase) (or cos when use_cos), phase advancing at
+ * omega rad/s: the derivatives cycle sin -> cos -> -sin -> -cos with a factor omega each. */
+static void sinusoid_axis(qs_setpoint *out, int axis, qs_real offset, qs_real amplitude,
+                          qs_real omega, qs_real phase, int use_cos)
+{
+    const qs_real s = QS_SIN(phase), c = QS_COS(phase);
+    const qs_real a1 = amplitude * omega, a2 = a1 * omega, a3 = a2 * omega, a4 = a3 * omega;
+    if (use_cos) {   /* offset + A cos(phase) */
+        out->position[axis] = offset + amplitude * c;
+        out->velocity[axis] = -a1 * s;
+        out->acceleration[axis] = -a2 * c;
+        out->jerk[axis] = a3 * s;
+        out->snap[axis] = a4 * c;
+    } else {         /* offset + A sin(phase) */
+        out->position[axis] = offset + amplitude * s;
+        out->velocity[axis] = a1 * c;
+        out->acceleration[axis] = -a2 * s;
+        out->jerk[axis] = -a3 * c;
+        out->snap[axis] = a4 * s;
+    }
+}
+
+/* RotorPy ThreeDCircularTraj: x = cx + rx cos(2 pi fx t), y = cy + ry sin(2 pi fy t),
+ * z = cz + rz sin(2 pi fz t); an axis with no radius or no frequency stands at its t = 0 value. */
+static void eval_circle(const qs_reference *r, qs_real t_whole, qs_real t_fraction, qs_setpoint *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        const qs_real f = r->frequency[i];
+        if (r->radius[i] == 0 || f == 0)
+            out->position[i] = r->center[i] + (i == 0 ? r->radius[i] : 0);
+        else
+            sinusoid_axis(out, i, r->center[i], r->radius[i], 2 * QS_PI * f,
+                          qs_phase_hz(f, t_whole, t_fraction), i == 0);
+    }
+    out->yaw = r->yaw;
+}
+
+/* RotorPy TwoDLissajous: x = x_offset + A sin(a t + delta), y = y_offset + B sin(b t), z = height. */
+static void eval_lissajous(const qs_reference *r, qs_real t_whole, qs_real t_fraction,
+                           qs_setpoint *out)
+{
+    if (r->A == 0 || r->a == 0)
+        out->position[0] = r->x_offset + r->A * QS_SIN(r->delta);
+    else
+        sinusoid_axis(out, 0, r->x_offset, r->A, r->a,
+                      qs_phase_rad(r->a, t_whole, t_fraction) + r->delta, 0);
+    if (r->B == 0 || r->b == 0)
+        out->position[1] = r->y_offset;
+    else
+        sinusoid_axis(out, 1, r->y_offset, r->B, r->b, qs_phase_rad(r->b, t_whole, t_fraction), 0);
+    out->position[2] = r->height;
+    out->yaw = r->yaw;
+}
+
+/* Sinusoids: p_i = center_i + amplitude_i sin(omega_i t + phase_i); an axis with no amplitude or
+ * no rate stands at its t = 0 value. */
+static void eval_sinusoids(const qs_reference *r, qs_real t_whole, qs_real t_fraction,
+                           qs_setpoint *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        if (r->amplitude[i] == 0 || r->omega[i] == 0)
+            out->position[i] = r->center[i] + r->amplitude[i] * QS_SIN(r->phase[i]);
+        else
+            sinusoid_axis(out, i, r->center[i], r->amplitude[i], r->omega[i],
+                          qs_phase_rad(r->omega[i], t_whole, t_fraction) + r->phase[i], 0);
+    }
+    out->yaw = r->yaw;
+}
+
+/* p(tau) = sum_k c_k tau^k and its first four derivatives by Horner's scheme carried to the
+ * derivatives: d_j accumulates p^(j)(tau) / j!. */
+static void horner4(const qs_real *c, int degree, qs_real tau, qs_real value[5])
+{
+    qs_real d0 = c[degree], d1 = 0, d2 = 0, d3 = 0, d4 = 0;
+    int k;
+    for (k = degree - 1; k >= 0; --k) {
+        d4 = d4 * tau + d3;
+        d3 = d3 * tau + d2;
+        d2 = d2 * tau + d1;
+        d1 = d1 * tau + d0;
+        d0 = d0 * tau + c[k];
+    }
+    value[0] = d0;
+    value[1] = d1;
+    value[2] = 2 * d2;
+    value[3] = 6 * d3;
+    value[4] = 24 * d4;
+}
+
+/* The same to the second derivative (yaw). */
+static void horner2(const qs_real *c, int degree, qs_real tau, qs_real value[3])
+{
+    qs_real d0 = c[degree], d1 = 0, d2 = 0;
+    int k;
+    for (k = degree - 1; k >= 0; --k) {
+        d2 = d2 * tau + d1;
+        d1 = d1 * tau + d0;
+        d0 = d0 * tau + c[k];
+    }
+    value[0] = d0;
+    value[1] = d1;
+    value[2] = 2 * d2;
+}
+
+/* p(tau) alone (the held end points). */
+static qs_real horner0(const qs_real *c, int degree, qs_real tau)
+{
+    qs_real d0 = c[degree];
+    int k;
+    for (k = degree - 1; k >= 0; --k)
+        d0 = d0 * tau + c[k];
+    return d0;
+}
+
+/* The piece i with breaks[i] <= t < breaks[i + 1] (the last piece for t = breaks[n]), by bisection;
+ * t within [breaks[0], breaks[n]]. */
+static size_t find_piece(const qs_real *breaks, size_t n, qs_real t)
+{
+    size_t lo = 0, hi = n;
+    while (hi - lo > 1) {
+        const size_t mid = lo + (hi - lo) / 2;
+        if (t >= breaks[mid])
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Piecewise polynomial of the header: piece i, axis a is sum_k c_k (t - t_i)^k; before t_0 and after
+ * t_n the nearer end point is held with zero derivatives. */
+static void eval_piecewise(const qs_reference *r, qs_real t_whole, qs_real t_fraction,
+                           qs_setpoint *out)
+{
+    const size_t n = r->n_segments;
+    const int degree = r->degree;
+    const size_t stride = (size_t)degree + 1;
+    const qs_real t = t_whole + t_fraction;
+    const qs_real *c;
+    size_t i;
+    qs_real tau;
+    int axis, hold;
+    if (n == 0 || r->breaks == NULL || r->coefficients == NULL || degree < 0
+        || degree > QS_PIECEWISE_MAX_DEGREE) {
+        fill_nan(out);
+        return;
+    }
+    if (t < r->breaks[0]) {
+        i = 0;
+        tau = 0;
+        hold = 1;
+    } else if (t > r->breaks[n]) {
+        i = n - 1;
+        tau = r->breaks[n] - r->breaks[n - 1];
+        hold = 1;
+    } else {
+        i = find_piece(r->breaks, n, t);
+        tau = (t_whole - r->breaks[i]) + t_fraction;
+        hold = 0;
+    }
+    c = r->coefficients + i * 4 * stride;
+    if (hold) {   /* the setpoint was cleared: derivatives stay zero */
+        for (axis = 0; axis < 3; ++axis)
+            out->position[axis] = horner0(c + (size_t)axis * stride, degree, tau);
+        out->yaw = horner0(c + 3 * stride, degree, tau);
+        return;
+    }
+    for (axis = 0; axis < 3; ++axis) {
+        qs_real value[5];
+        horner4(c + (size_t)axis * stride, degree, tau, value);
+        out->position[axis] = value[0];
+        out->velocity[axis] = value[1];
+        out->acceleration[axis] = value[2];
+        out->jerk[axis] = value[3];
+        out->snap[axis] = value[4];
+    }
+    {
+        qs_real value[3];
+        horner2(c + 3 * stride, degree, tau, value);
+        out->yaw = value[0];
+        out->yaw_rate = value[1];
+        out->yaw_acceleration = value[2];
+    }
+}
+
+void qs_reference_eval_split(const qs_reference *reference, qs_real t_whole, qs_real t_fraction,
+                             qs_setpoint *out)
+{
+    clear_setpoint(out);
+    switch (reference->kind) {
+    case QS_REFERENCE_SETPOINT:
+        out->position[0] = reference->position[0];
+        out->position[1] = reference->position[1];
+        out->position[2] = reference->position[2];
+        out->yaw = reference->yaw;
+        break;
+    case QS_REFERENCE_CIRCLE:
+        eval_circle(reference, t_whole, t_fraction, out);
+        break;
+    case QS_REFERENCE_LISSAJOUS:
+        eval_lissajous(reference, t_whole, t_fraction, out);
+        break;
+    case QS_REFERENCE_PIECEWISE:
+        eval_piecewise(reference, t_whole, t_fraction, out);
+        break;
+    case QS_REFERENCE_SINUSOIDS:
+        eval_sinusoids(reference, t_whole, t_fraction, out);
+        break;
+    default:
+        fill_nan(out);
+        break;
+    }
+}
+
+void qs_reference_eval(const qs_reference *reference, qs_real t, qs_setpoint *out)
+{
+    qs_reference_eval_split(reference, t, 0, out);
+}
+
+static int all_finite(const qs_real *v, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+const char *qs_reference_check(const qs_reference *r)
+{
+    switch (r->kind) {
+    case QS_REFERENCE_SETPOINT:
+        if (!all_finite(r->position, 3) || !isfinite(r->yaw))
+            return "setpoint: position and yaw must be finite";
+        return NULL;
+    case QS_REFERENCE_CIRCLE:
+        if (!all_finite(r->center, 3) || !all_finite(r->radius, 3) || !all_finite(r->frequency, 3)
+            || !isfinite(r->yaw))
+            return "circle: center, radius, frequency and yaw must be finite";
+        return NULL;
+    case QS_REFERENCE_SINUSOIDS:
+        if (!all_finite(r->center, 3) || !all_finite(r->amplitude, 3) || !all_finite(r->omega, 3)
+            || !all_finite(r->phase, 3) || !isfinite(r->yaw))
+            return "sinusoids: center, amplitude, omega, phase and yaw must be finite";
+        return NULL;
+    case QS_REFERENCE_LISSAJOUS: {
+        const qs_real p[9] = {r->A, r->B, r->a, r->b, r->delta, r->x_offset, r->y_offset,
+                              r->height, r->yaw};
+        if (!all_finite(p, 9))
+            return "lissajous: A, B, a, b, delta, x_offset, y_offset, height and yaw must be finite";
+        return NULL;
+    }
+    case QS_REFERENCE_PIECEWISE: {
+        size_t i;
+        if (r->n_segments == 0)
+            return "piecewise: no segments";
+        if (r->degree < 0 || r->degree > QS_PIECEWISE_MAX_DEGREE)
+            return "piecewise: degree must be 0 .. 15";
+        if (r->breaks == NULL || r->coefficients == NULL)
+            return "piecewise: breaks and coefficients must be given";
+        if (!all_finite(r->breaks, r->n_segments + 1))
+            return "piecewise: breaks must be finite";
+        for (i = 0; i < r->n_segments; ++i)
+            if (!(r->breaks[i + 1] > r->breaks[i]))
+                return "piecewise: breaks must increase strictly";
+        if (!all_finite(r->coefficients, r->n_segments * 4 * ((size_t)r->degree + 1)))
+            return "piecewise: coefficients must be finite";
+        return NULL;
+    }
+    default:
+        return "unknown reference kind";
+    }
+}

@@ -1,0 +1,233 @@
+/* test_elementary.c - the flight code's errno-free elementary functions (flight/elementary.c)
+ * against long double libm (an oracle some 11 bits finer than double), in ulps of qs_real over
+ * sweeps of their arguments; their special values; that none of them writes errno even where C99
+ * lets libm report a range or domain error; and the Table 1 sinusoids at t = 10,000 s given in two
+ * parts (sinusoids.c) against the closed form: in float as accurate as at t = 0, in double within
+ * 1e-10 of the amplitude. Built strict, sanitized and float by native/Makefile. */
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+
+#include "check.h"
+#include "../src/internal.h"
+
+#ifdef QS_USE_FLOAT
+#define MANTISSA_BITS 24
+#define EXP_RANGE 87.0L
+#else
+#define MANTISSA_BITS 53
+#define EXP_RANGE 700.0L
+#endif
+
+/* |computed - exact| in units of the last place of qs_real at exact. */
+static double ulps(qs_real computed, long double exact)
+{
+    int e;
+    long double spacing;
+    if (exact == 0)
+        return computed == 0 ? 0 : 1e30;
+    frexpl(exact, &e);
+    spacing = ldexpl(1.0L, e - MANTISSA_BITS);
+    return (double)(fabsl((long double)computed - exact) / spacing);
+}
+
+typedef qs_real (*unary)(qs_real);
+typedef long double (*unary_l)(long double);
+
+/* The largest error in ulps of f against the oracle on n points evenly spread over [lo, hi]. */
+static double sweep(unary f, unary_l oracle, long double lo, long double hi, int n)
+{
+    double worst = 0;
+    int i;
+    for (i = 0; i <= n; ++i) {
+        const qs_real x = (qs_real)(lo + (hi - lo) * (long double)i / (long double)n);
+        const double u = ulps(f(x), oracle((long double)x));
+        if (u > worst)
+            worst = u;
+    }
+    return worst;
+}
+
+static qs_real sqrt_pow(qs_real x) { return qs_pow_positive(x, QS_R(0.7)); }
+static long double sqrt_pow_l(long double x) { return powl(x, (long double)QS_R(0.7)); }
+static qs_real cube_pow(qs_real x) { return qs_pow_positive(x, QS_R(1.9)); }
+static long double cube_pow_l(long double x) { return powl(x, (long double)QS_R(1.9)); }
+
+static void test_accuracy(void)
+{
+    double u;
+    u = sweep(qs_exp, expl, -EXP_RANGE, EXP_RANGE, 200000);
+    CHECK(u <= 1.0, "exp over +-%g: %.3f ulp (bound 1)", (double)EXP_RANGE, u);
+    printf("INFO exp: %.3f ulp\n", u);
+    u = sweep(qs_exp, expl, -1, 1, 200000);
+    CHECK(u <= 1.0, "exp on [-1, 1]: %.3f ulp (bound 1)", u);
+    u = sweep(qs_expm1, expm1l, -1, 1, 200000);
+    CHECK(u <= 2.0, "expm1 on [-1, 1]: %.3f ulp (bound 2)", u);
+    printf("INFO expm1: %.3f ulp\n", u);
+    u = sweep(qs_expm1, expm1l, -1e-6L, 1e-6L, 20000);
+    CHECK(u <= 1.0, "expm1 near 0: %.3f ulp (bound 1)", u);
+    u = sweep(qs_expm1, expm1l, -40, 40, 200000);
+    CHECK(u <= 2.0, "expm1 on [-40, 40]: %.3f ulp (bound 2)", u);
+    u = sweep(qs_tanh, tanhl, -25, 25, 200000);
+    CHECK(u <= 3.0, "tanh on [-25, 25]: %.3f ulp (bound 3)", u);
+    printf("INFO tanh: %.3f ulp\n", u);
+    u = sweep(qs_tanh, tanhl, -1e-5L, 1e-5L, 20000);
+    CHECK(u <= 2.0, "tanh near 0: %.3f ulp (bound 2)", u);
+    u = sweep(qs_log, logl, 1e-30L, 1e30L, 200000);
+    CHECK(u <= 1.0, "log on [1e-30, 1e30]: %.3f ulp (bound 1)", u);
+    u = sweep(qs_log, logl, QS_R(0.5), 2, 200000);
+    CHECK(u <= 1.0, "log on [0.5, 2]: %.3f ulp (bound 1)", u);
+    printf("INFO log: %.3f ulp\n", u);
+    u = sweep(sqrt_pow, sqrt_pow_l, 1e-6L, 1e6L, 200000);
+    CHECK(u <= 4.0, "x^0.7 on [1e-6, 1e6]: %.3f ulp (bound 4)", u);
+    u = sweep(cube_pow, cube_pow_l, 1e-4L, 1e4L, 200000);
+    CHECK(u <= 4.0, "x^1.9 on [1e-4, 1e4]: %.3f ulp (bound 4)", u);
+    printf("INFO pow: %.3f ulp\n", u);
+}
+
+#ifdef QS_USE_FLOAT
+static qs_real sin_of(qs_real x) { return QS_SIN(x); }   /* qs_sinf in float (internal.h) */
+static qs_real cos_of(qs_real x) { return QS_COS(x); }
+
+/* The float build's own sine and cosine against long double, near 0, over the angles and reduced
+ * phases the flight code takes, and far out. */
+static void test_sin_cos(void)
+{
+    double u;
+    u = sweep(sin_of, sinl, -1e-3L, 1e-3L, 20000);
+    CHECK(u <= 1.0, "sin near 0: %.3f ulp (bound 1)", u);
+    u = sweep(sin_of, sinl, -7, 7, 200000);
+    CHECK(u <= 1.5, "sin on [-7, 7]: %.3f ulp (bound 1.5)", u);
+    printf("INFO sin: %.3f ulp\n", u);
+    u = sweep(cos_of, cosl, -7, 7, 200000);
+    CHECK(u <= 1.5, "cos on [-7, 7]: %.3f ulp (bound 1.5)", u);
+    printf("INFO cos: %.3f ulp\n", u);
+    u = sweep(sin_of, sinl, 1000, 1e5L, 200000);
+    CHECK(u <= 2.0, "sin on [1e3, 1e5]: %.3f ulp (bound 2)", u);
+    u = sweep(cos_of, cosl, -1e5L, -1000, 200000);
+    CHECK(u <= 2.0, "cos on [-1e5, -1e3]: %.3f ulp (bound 2)", u);
+    CHECK(QS_SIN(0) == 0 && signbit(QS_SIN(QS_R(-0.0))) && QS_COS(0) == 1, "sin(+-0), cos(0)");
+    CHECK(isnan(QS_SIN((qs_real)HUGE_VAL)) && isnan(QS_COS((qs_real)NAN)), "sin(inf), cos(NaN)");
+}
+#endif
+
+static void test_special_values(void)
+{
+    const qs_real inf = (qs_real)HUGE_VAL;
+    CHECK(qs_exp(0) == 1, "exp(0) = %g", (double)qs_exp(0));
+    CHECK(qs_exp(-inf) == 0 && qs_exp(QS_R(-1e6)) == 0, "exp(-inf), exp(-1e6) = 0");
+    CHECK(qs_exp(inf) == inf && qs_exp(QS_R(1e6)) == inf, "exp(+inf), exp(1e6) = inf");
+    CHECK(isnan(qs_exp((qs_real)NAN)), "exp(NaN) is NaN");
+    CHECK(qs_expm1(0) == 0 && qs_expm1(-inf) == -1, "expm1(0) = 0, expm1(-inf) = -1");
+    CHECK(qs_tanh(0) == 0 && qs_tanh(inf) == 1 && qs_tanh(-inf) == -1, "tanh(0, +-inf)");
+    CHECK(isnan(qs_tanh((qs_real)NAN)), "tanh(NaN) is NaN");
+    CHECK(qs_log(1) == 0 && qs_log(0) == -inf && qs_log(inf) == inf, "log(1, 0, inf)");
+    CHECK(isnan(qs_log(-1)) && isnan(qs_log((qs_real)NAN)), "log(-1), log(NaN) are NaN");
+    CHECK(qs_pow_positive(0, QS_R(0.5)) == 0 && qs_pow_positive(0, 0) == 1
+          && qs_pow_positive(0, -1) == inf && qs_pow_positive(QS_R(3.7), 0) == 1
+          && qs_pow_positive(1, QS_R(123.4)) == 1, "pow at 0 and 1");
+    /* the fast paths of qs_pow_nonneg agree with the general one */
+    CHECK(ulps(qs_pow_nonneg(QS_R(2.5), QS_R(1.5)), powl(2.5L, 1.5L)) <= 1.0, "2.5^1.5");
+    CHECK(ulps(qs_pow_nonneg(QS_R(2.5), QS_R(0.75)), powl(2.5L, 0.75L)) <= 2.0, "2.5^0.75");
+}
+
+static void test_no_errno(void)
+{
+    const qs_real inf = (qs_real)HUGE_VAL;
+    volatile qs_real sink = 0;
+    errno = 0;
+    sink += qs_exp(QS_R(1e6));        /* libm: ERANGE (overflow) */
+    sink += qs_exp(QS_R(-1e6));       /* libm: may set ERANGE (underflow) */
+    sink += qs_expm1(QS_R(1e6));
+    sink += qs_tanh(QS_R(1e-40));     /* libm: may set ERANGE (subnormal) */
+    sink += qs_log(0);                /* libm: ERANGE (pole) */
+    sink += qs_log(-1);               /* libm: EDOM */
+    sink += qs_pow_positive(0, -1);   /* libm: ERANGE (pole) */
+    sink += qs_pow_positive(QS_R(1e30), QS_R(1e30));
+    sink += qs_exp(inf) + qs_log(inf);
+    CHECK(errno == 0, "errno untouched by overflow, underflow, poles and domain errors (%d)", errno);
+    (void)sink;
+}
+
+/* Table 1's sinusoids at t = 10,000 s + f, with the time in two parts, against the closed form
+ * A w^k sin^(k)(w t + phase) in long double: as accurate, relative to A w^k, as at t = f. */
+static void test_sinusoids_long_flight(void)
+{
+    const qs_sinusoids d = {{1, 1, 1, 1, 1, 1}, {40, 45, 30, 30, 35, 45},
+                            {0, QS_R(0.3), 0, QS_R(-1.0), 0, QS_R(2.0)}};
+    const double fractions[3] = {0.0009765625, 0.125, 0.9990234375};   /* exact, few bits */
+    double worst_long = 0, worst_start = 0;
+    int k, i, j, whole;
+    for (whole = 0; whole <= 10000; whole += 10000) {
+        for (j = 0; j < 3; ++j) {
+            for (k = 0; k < 3; ++k) {
+                qs_real out[6];
+                qs_sinusoids_eval_split(&d, (qs_real)whole, (qs_real)fractions[j], k, out);
+                for (i = 0; i < 6; ++i) {
+                    /* sin(w W + b) by angle addition, with w W an exact integer (long double
+                     * sinl reduces it correctly) and b = w f + phase small: w t + phase itself
+                     * would round to 3e-14 rad in long double at t = 10,000 s */
+                    const long double w = (long double)d.omega[i];
+                    const long double a = w * (long double)whole;
+                    const long double b = w * (long double)(qs_real)fractions[j]
+                                          + (long double)d.phase[i];
+                    const long double sin_arg = sinl(a) * cosl(b) + cosl(a) * sinl(b);
+                    const long double cos_arg = cosl(a) * cosl(b) - sinl(a) * sinl(b);
+                    const long double scale = powl(w, (long double)k);
+                    const long double exact = k == 0 ? sin_arg
+                                              : (k == 1 ? w * cos_arg : -w * w * sin_arg);
+                    const double err = (double)(fabsl((long double)out[i] - exact) / scale);
+                    if (whole == 0 && err > worst_start)
+                        worst_start = err;
+                    if (whole > 0 && err > worst_long)
+                        worst_long = err;
+                }
+            }
+        }
+    }
+#ifdef QS_USE_FLOAT   /* the phase in turns: as accurate as at the start */
+    CHECK(worst_long <= 2 * worst_start + 8 * QS_EPSILON,
+          "sinusoids at t = 10,000 s: %.3g of the amplitude (at t < 1 s: %.3g)", worst_long,
+          worst_start);
+#else                 /* w t + phase as the double results always had it: w t eps at most */
+    CHECK(worst_long <= 1e-10 && worst_start <= 16 * QS_EPSILON,
+          "sinusoids at t = 10,000 s: %.3g of the amplitude (at t < 1 s: %.3g)", worst_long,
+          worst_start);
+#endif
+    printf("INFO sinusoids: %.3g at 10,000 s, %.3g at the start\n", worst_long, worst_start);
+}
+
+/* qs_floor is floor exactly, signed zeros, whole values, huge values and NaN included. */
+static void test_floor(void)
+{
+    const qs_real values[] = {0, QS_R(-0.0), QS_R(0.5), QS_R(-0.5), QS_R(1.0), QS_R(-1.0),
+                              QS_R(2.999999), QS_R(-2.999999), QS_R(1e7), QS_R(-1e7) - QS_R(0.5),
+                              QS_R(8388607.5), QS_R(-8388607.5), QS_R(1e20), QS_R(-1e20),
+                              (qs_real)HUGE_VAL, -(qs_real)HUGE_VAL, QS_R(123456.789)};
+    unsigned i;
+    int ok = 1;
+    for (i = 0; i < sizeof values / sizeof values[0]; ++i) {
+        const qs_real f = qs_floor(values[i]), g = QS_FLOOR(values[i]);
+        ok &= f == g && signbit(f) == signbit(g);
+    }
+    for (i = 0; i < 100000; ++i) {
+        const qs_real x = (qs_real)(((double)i - 50000.0) * 0.0137);
+        ok &= qs_floor(x) == QS_FLOOR(x);
+    }
+    CHECK(ok, "qs_floor is floor");
+    CHECK(isnan(qs_floor((qs_real)NAN)), "qs_floor(NaN) is NaN");
+}
+
+int main(void)
+{
+    test_floor();
+    test_accuracy();
+#ifdef QS_USE_FLOAT
+    test_sin_cos();
+#endif
+    test_special_values();
+    test_no_errno();
+    test_sinusoids_long_flight();
+    return check_summary();
+}
