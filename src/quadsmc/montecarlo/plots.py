@@ -101,7 +101,8 @@ def build_envelope(scenario: Scenario, controllers: Sequence[str], dt: float,
             ax.plot(t, reference[:, k], color="0.25", ls="--", lw=1.0, label="reference")
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(True, lw=0.4, alpha=0.6)
-        ax.legend(loc="lower right", fontsize=7, ncol=2, framealpha=0.85)
+        if ax.get_legend_handles_labels()[0]:   # nothing labelled when every run left the domain
+            ax.legend(loc="lower right", fontsize=7, ncol=2, framealpha=0.85)
     axes[-1].set_xlabel("time [s]")
     if span > 1:
         axes[-1].set_xlim(t[0], t[-1])
