@@ -29,7 +29,8 @@ from .store import (Trajectories, check_out_dir, chunk_path, locked, merge_chunk
                     save_chunk, writing)
 from .summary import summary, write_runs_csv, write_summary
 
-__all__ = ["run_montecarlo", "compute_chunk", "load_trajectories", "Interrupted", "chunk_path"]
+__all__ = ["run_montecarlo", "compute_chunk", "load_trajectories", "Interrupted", "chunk_path",
+           "run_cancellable"]
 
 LABEL = "quadsmc montecarlo"
 
@@ -38,25 +39,20 @@ class Interrupted(KeyboardInterrupt):
     """Ctrl-C during a run; the message says what is saved and that rerunning resumes."""
 
 
-def _compute_local(out_dir: str, spec: Spec, layout: Layout, missing: Sequence[int],
-                   threads: int, progress: Progress, saved: list) -> None:
-    """The chunks in a worker thread, so that the main thread takes Ctrl-C at once and sets the
-    batch core's cancel flag: the runs in flight finish, the chunk in flight is dropped."""
+def run_cancellable(work: Callable[[object], None]) -> None:
+    """work(cancel) in a worker thread, so that the main thread takes Ctrl-C at once and sets
+    `cancel` (a cffi int*, the batch core's cancel flag, read before each run): the runs in
+    flight finish, work sees the flag (or Cancelled) and ends; then KeyboardInterrupt is raised
+    here. An exception in work is raised here."""
     cancel = ffi.new("int *")
     failure: list = []
     # An Event, not Thread.join: Ctrl-C during a timed join can mark the running thread stopped
     # (CPython's bpo-45274 handler in threading.py), and the process would exit mid-save.
     finished = threading.Event()
 
-    def work() -> None:
+    def body() -> None:
         try:
-            for chunk in missing:
-                if cancel[0]:
-                    return
-                result = compute_chunk(spec, chunk, threads, layout, cancel)
-                save_chunk(out_dir, chunk, result, len(saved), spec.chunks)
-                saved.append(chunk)
-                progress.advance(len(spec.chunk_runs(chunk)))
+            work(cancel)
         except Cancelled:
             pass
         except BaseException as exc:  # noqa: BLE001 - handed to the main thread
@@ -64,7 +60,7 @@ def _compute_local(out_dir: str, spec: Spec, layout: Layout, missing: Sequence[i
         finally:
             finished.set()
 
-    threading.Thread(target=work, name="quadsmc-montecarlo", daemon=True).start()
+    threading.Thread(target=body, name="quadsmc-batch", daemon=True).start()
     interrupted = False
     while True:
         try:
@@ -77,6 +73,21 @@ def _compute_local(out_dir: str, spec: Spec, layout: Layout, missing: Sequence[i
         raise failure[0]
     if interrupted:
         raise KeyboardInterrupt
+
+
+def _compute_local(out_dir: str, spec: Spec, layout: Layout, missing: Sequence[int],
+                   threads: int, progress: Progress, saved: list) -> None:
+    """The chunks in a worker thread (run_cancellable): Ctrl-C drops the chunk in flight."""
+    def work(cancel) -> None:
+        for chunk in missing:
+            if cancel[0]:
+                return
+            result = compute_chunk(spec, chunk, threads, layout, cancel)
+            save_chunk(out_dir, chunk, result, len(saved), spec.chunks)
+            saved.append(chunk)
+            progress.advance(len(spec.chunk_runs(chunk)))
+
+    run_cancellable(work)
 
 
 def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: str,
