@@ -205,6 +205,42 @@ def _cmd_montecarlo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _csv_list(text: Optional[str], option: str) -> Optional[List[str]]:
+    if text is None:
+        return None
+    items = [t.strip() for t in text.split(",")]
+    if not all(items):
+        raise BadInput(f"{option} {text!r}: expected names separated by commas")
+    return items
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from .tuning import Interrupted, NoneInDomain, run_tune
+    try:
+        data = run_tune(_load(args), args.controller, runs=args.runs, seed=args.seed,
+                        out_dir=args.out, budget=args.budget,
+                        params=_csv_list(args.params, "--params"), bounds=args.bound or (),
+                        workers=args.workers, scheduler=args.scheduler, metric=args.metric,
+                        effort=args.effort, weight=args.weight,
+                        holdout_runs=args.holdout_runs, log=print)
+    except NoneInDomain as exc:
+        print(f"quadsmc tune: {exc}", file=sys.stderr)
+        return EXIT_DOMAIN
+    except Interrupted as exc:
+        print(f"quadsmc: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        print("quadsmc: interrupted before the search started; run the same command again to "
+              "start", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    train, hold = data["training"], data["holdout"]
+    print(f"{args.controller}: best of {data['evaluations']} evaluations: training cost "
+          f"{train['cost']:.6g}; hold-out cost {hold['tuned']['cost']:.6g} "
+          f"({hold['tuned']['domain_exits']} of {hold['runs']} left the domain), the "
+          f"scenario's gains {hold['scenario_gains']['cost']:.6g}")
+    return EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main_bench
     try:
@@ -363,6 +399,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (made if "
                    "missing; a rerun resumes there)")
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = _sub(sub, "tune", "tune a controller's gains by differential evolution on seeded "
+             "training flights: best.toml, history.csv, convergence.png, holdout.json",
+             ("quadsmc tune crazyflie-circle --controller ftsmc --runs 8 --seed 1 --budget 80 "
+              "--out tune-ftsmc",
+              "quadsmc tune crazyflie-circle --controller se3 --params kp_position.xy,"
+              "kd_position.xy --bound kp_position.xy=2,20 --budget 40 --out tune-se3",
+              "quadsmc run tune-ftsmc/best.toml --controller ftsmc --out flight"),
+             (0, 2, 3, 130),
+             notes="cost = median over the training seeds of --metric + --weight x median of "
+             "--effort; a gain set\nwith which any seed leaves the model's domain is penalised "
+             "and never reported best. Rerunning\nthe same command resumes from DIR/history.csv; "
+             "DIR is locked while a run uses it. Exit 3: no\nevaluated gain set kept every "
+             "training flight in the domain. See docs/tuning.md.")
+    p.add_argument("scenario", help="preset name (quadsmc scenarios) or TOML path")
+    p.add_argument("--controller", required=True, choices=CONTROLLER_NAMES,
+                   help="the controller whose gains are tuned")
+    p.add_argument("--params", metavar="KEY,...",
+                   help="the gains searched (default: the controller's, docs/tuning.md), e.g. "
+                   "k_x,k_y,switching or yaw.k_psi or kp_position.xy")
+    p.add_argument("--bound", action="append", metavar="KEY=LOW,HIGH",
+                   help="bounds of a searched gain (or KEY=sat,tanh for a remedy); repeatable")
+    p.add_argument("--runs", type=int, default=8, metavar="N",
+                   help="training flights per evaluation (default 8)")
+    p.add_argument("--holdout-runs", type=int, metavar="M",
+                   help="hold-out flights of the tuned and the scenario's gains (default N)")
+    p.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="seed of the search and of both seed sets (default 0)")
+    p.add_argument("--budget", type=int, default=100, metavar="EVALS",
+                   help="at most this many evaluations (default 100)")
+    p.add_argument("--metric", default="tracking.rms_position", metavar="NAME",
+                   help="the metric whose median is minimised (a runs.csv column; default "
+                   "tracking.rms_position)")
+    p.add_argument("--effort", default="controls.u.effort", metavar="NAME",
+                   help="the effort metric weighted into the cost (default controls.u.effort)")
+    p.add_argument("--weight", type=float, default=0.0, metavar="W",
+                   help="weight of the effort's median in the cost (default 0)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a dotted scenario key for every flight (repeatable)")
+    p.add_argument("--workers", type=int, metavar="K", help="threads (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="fly each evaluation's batches on this Dask cluster, e.g. "
+                   "tcp://127.0.0.1:8786")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (made if missing; a rerun resumes there)")
+    p.set_defaults(func=_cmd_tune)
 
     p = _sub(sub, "bench", "plant steps per second: one paper run and batches (what it measures "
              "goes to stderr as it measures)",

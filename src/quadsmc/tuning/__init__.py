@@ -35,7 +35,11 @@ from .outputs import convergence_figure, write_best, write_holdout
 from .search import best, check_budget, population, search
 from .space import Gain, current_values, gains_for, parse_bounds, start_point, values_of
 
-__all__ = ["run_tune", "Interrupted", "PENALTY"]
+__all__ = ["run_tune", "Interrupted", "NoneInDomain", "PENALTY"]
+
+
+class NoneInDomain(Exception):
+    """No evaluated gain set kept every training flight in the model's domain (exit 3)."""
 LABEL = "quadsmc tune"
 
 
@@ -161,7 +165,7 @@ def _finish(out_dir: str, gains: List[Gain], history: History, runs: int, holdou
                        title, common["metric"], common["weight"])
     index = best(history.rows)
     if index is None:
-        raise ScenarioError(f"no gain set of the {len(history.rows)} evaluated kept every "
+        raise NoneInDomain(f"no gain set of the {len(history.rows)} evaluated kept every "
                             f"training flight in the model's domain; widen or move the bounds "
                             f"(history in {history.path})")
     key, ev = history.rows[index]
