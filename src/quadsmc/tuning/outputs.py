@@ -20,7 +20,8 @@ from .cost import Evaluation  # noqa: E402
 
 def write_best(path: str, tuned: Scenario, controller: str, note: str) -> None:
     header = (f"# quadsmc tune: the tuned gains of {controller} ({note}).\n"
-              f"# Run it with: quadsmc run {path} --controller {controller} --out DIR\n")
+              f"# Run it as is, from its directory: quadsmc run best.toml --controller "
+              f"{controller} --out flight\n")
     with writing(path):
         write_text(path, header + scenario_to_toml(tuned))
 

@@ -10,6 +10,7 @@ controller, which satisfy Levant's condition k2 > L, k1^2 >= 4 L (k2 + L) / (k2 
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -33,6 +34,7 @@ class Gain:
     low: float = 0.0
     high: float = 0.0
     choices: Tuple[str, ...] = ()
+    start: Any = None   # the scenario's value, given back exactly at its own coordinate
 
     def box(self) -> Tuple[float, float]:
         if self.scale == "choice":
@@ -45,6 +47,10 @@ class Gain:
         """The gain's value at coordinate x of the box."""
         if self.scale == "choice":
             return self.choices[int(round(x))]
+        if self.start is not None and math.isclose(x, self.coordinate(self.start),
+                                                   rel_tol=1e-12, abs_tol=1e-12):
+            return self.start   # the optimiser's x0 comes back through its [0, 1] scaling and
+            # 10 ** log10(v) may differ from v in the last bits
         if self.scale == "log":
             return float(min(self.high, max(self.low, 10.0 ** x)))
         return float(x)
@@ -53,7 +59,7 @@ class Gain:
         """The box coordinate of a value, None when it is outside the bounds."""
         if self.scale == "choice":
             return float(self.choices.index(value)) if value in self.choices else None
-        if not isinstance(value, (int, float)) or not self.low <= value <= self.high:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not self.low <= value <= self.high:
             return None
         return math.log10(value) if self.scale == "log" else float(value)
 
@@ -165,7 +171,9 @@ def gains_for(base: Scenario, controller: str, names: Optional[Sequence[str]] = 
         short = _short(controller, full)
         given = bounds.pop(name, None) or bounds.pop(full, None) or bounds.pop(short, None)
         current = _current(base, targets[0])
-        gains.append(_gain(base, short, targets, current, defaults.get(short), given))
+        gain = _gain(base, short, targets, current, defaults.get(short), given)
+        start = current if gain.coordinate(current) is not None else None
+        gains.append(dataclasses.replace(gain, start=start))
     if bounds:
         raise ScenarioError(f"--bound {next(iter(bounds))}: not one of the searched gains ("
                             + ", ".join(g.name for g in gains) + ")")
