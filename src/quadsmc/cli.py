@@ -241,6 +241,31 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import Interrupted, run_compare
+    from .scenario import load_scenario, parse_overrides
+    overrides = parse_overrides(args.set or [])
+    scenarios = [load_scenario(name, overrides)
+                 for name in _csv_list(args.scenarios, "--scenarios")]
+    try:
+        rows = run_compare(_csv_list(args.controllers, "--controllers"), scenarios,
+                           runs=args.runs, seed=args.seed, out_dir=args.out, gains=args.gains,
+                           workers=args.workers, scheduler=args.scheduler, log=print)
+    except Interrupted as exc:
+        print(f"quadsmc: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        print("quadsmc: interrupted before the runs started; run the same command again to "
+              "start", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    for row in rows:
+        if row["best"]:
+            median = row["rms_position_median"]
+            print(f"{row['scenario']}: best {row['controller']}"
+                  + (f", median RMS position error {100 * median:.3g} cm" if median else ""))
+    return EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main_bench
     try:
@@ -445,6 +470,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output directory (made if missing; a rerun resumes there)")
     p.set_defaults(func=_cmd_tune)
+
+    p = _sub(sub, "compare", "every controller on every scenario over the same seeds: "
+             "leaderboard.csv, leaderboard.md, report.md, figures/",
+             ("quadsmc compare --controllers ftsmc,ntsmc,pid,se3,sta --scenarios "
+              "crazyflie-circle,hummingbird-circle --runs 100 --seed 1 --gains tuned --out cmp",
+              "quadsmc compare --controllers ftsmc,ntsmc --scenarios paper-dryden --runs 50 "
+              "--gains defaults --out cmp-paper"), (0, 2, 130),
+             notes="One Monte Carlo run per scenario in DIR/SCENARIO (resumable and locked as "
+             "quadsmc montecarlo);\n--gains tuned flies quadsmc/gains/VEHICLE.toml, DIR the "
+             "VEHICLE.toml files of DIR, defaults the\nscenario's own gains. See "
+             "docs/comparison.md.")
+    p.add_argument("--controllers", default="ftsmc,ntsmc,pid,se3,sta", metavar="NAME,...",
+                   help="controllers (default ftsmc,ntsmc,pid,se3,sta)")
+    p.add_argument("--scenarios", required=True, metavar="NAME,...",
+                   help="presets or TOML paths, separated by commas")
+    p.add_argument("--runs", type=int, default=100, metavar="N",
+                   help="seeded flights per controller and scenario (default 100)")
+    p.add_argument("--seed", type=int, default=1, metavar="S",
+                   help="the Monte Carlo seed (default 1)")
+    p.add_argument("--gains", default="tuned", metavar="tuned|defaults|DIR",
+                   help="tuned (the shipped gains, default), defaults (the scenarios' own) or a "
+                   "directory of VEHICLE.toml gains files")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a dotted key in every scenario, e.g. --set sim.duration=10")
+    p.add_argument("--workers", type=int, metavar="K", help="threads (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the chunks on this Dask cluster, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (made if missing; a rerun resumes there)")
+    p.set_defaults(func=_cmd_compare)
 
     p = _sub(sub, "bench", "plant steps per second: one paper run and batches (what it measures "
              "goes to stderr as it measures)",
