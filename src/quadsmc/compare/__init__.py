@@ -49,6 +49,9 @@ def run_compare(controllers: Sequence[str], scenarios: Sequence["str | Scenario"
     controllers = list(controllers)
     _check_names(controllers, scenarios)
     check_source(gains)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= 256):
+        raise ScenarioError(f"--workers = {workers!r}: must be an integer from 1 to 256")
     loaded = [s if isinstance(s, Scenario) else load_scenario(s) for s in scenarios]
     names = [s.name for s in loaded]
     if len(set(names)) != len(names):
