@@ -4,7 +4,8 @@ and how a point x of the optimiser's box becomes scenario keys.
 A gain that must be positive (every SMC gain, slope and bound: the reaching condition of each
 sliding surface needs it; docs/controllers.md) is searched on log10 of its bounds, so that a
 factor of 2 costs the same everywhere. A chattering remedy is a choice (sgn, sat, tanh) searched as
-an integer. `sta` searches the disturbance bounds L and leaves k1 = 3.5 sqrt(L), k2 = 2 L to the
+an integer, as is another choice (the FTSMC's acceleration: nominal, measured, observer). `sta`
+searches the disturbance bounds L and leaves k1 = 3.5 sqrt(L), k2 = 2 L to the
 controller, which satisfy Levant's condition k2 > L, k1^2 >= 4 L (k2 + L) / (k2 - L) for every L
 (params.Sta), so that every point of its box is a stable super-twisting design.
 """
@@ -17,7 +18,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..params import SWITCHINGS
+from ..schema import rule_of
 from ..scenario import Scenario, ScenarioError, scenario_to_dict, with_values
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
@@ -59,7 +60,8 @@ class Gain:
         """The box coordinate of a value, None when it is outside the bounds."""
         if self.scale == "choice":
             return float(self.choices.index(value)) if value in self.choices else None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not self.low <= value <= self.high:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not self.low <= value <= self.high:
             return None
         return math.log10(value) if self.scale == "log" else float(value)
 
@@ -78,15 +80,13 @@ SWITCH = ("choice",)
 # Default searched gains per controller: name -> (scale, low, high), or "relative" bounds
 # (a factor of the scenario's resolved value, for gains that are the vehicle's by default).
 DEFAULT_GAINS: Dict[str, Dict[str, tuple]] = {
-    "ftsmc": {"k_x": _log(0.2, 10.0), "k_y": _log(0.2, 10.0),
-              "beta_x": _log(0.1, 10.0), "beta_y": _log(0.1, 10.0),
-              "k_1x": _log(0.1, 50.0), "k_1y": _log(0.1, 50.0),
-              "switching": SWITCH, "width_x": _log(0.01, 10.0), "width_y": _log(0.01, 10.0)},
-    "ntsmc": {"beta_x": _log(0.1, 10.0), "beta_y": _log(0.1, 10.0),
-              "beta_phi": _log(1.0, 50.0), "beta_theta": _log(1.0, 50.0),
-              "eta_x": _log(0.05, 10.0), "eta_y": _log(0.05, 10.0),
-              "command_filter_omega": _log(2.0, 100.0),
-              "switching": SWITCH, "width_x": _log(0.01, 1.0), "width_y": _log(0.01, 1.0)},
+    "ftsmc": {"k": _log(0.2, 10.0), "beta": _log(0.1, 10.0), "k_1": _log(0.1, 50.0),
+              "switching": SWITCH, "width": _log(0.01, 10.0), "acceleration": SWITCH,
+              "observer_bandwidth": _log(2.0, 50.0)},
+    "ntsmc": {"beta_xy": _log(0.1, 10.0), "beta_attitude": _log(1.0, 50.0),
+              "eta_xy": _log(0.05, 10.0), "command_filter_omega": _log(2.0, 100.0),
+              "switching": SWITCH, "width_xy": _log(0.01, 1.0),
+              "width_attitude": _log(0.005, 0.5)},
     "sta": {"lambda_position": _log(0.5, 10.0), "L_position": _log(0.05, 10.0),
             "lambda_attitude": _log(2.0, 50.0), "L_attitude": _log(1.0, 500.0),
             "switching_position": SWITCH, "width_position": _log(0.005, 1.0),
@@ -98,9 +98,14 @@ DEFAULT_GAINS: Dict[str, Dict[str, tuple]] = {
             "velocity_p.xy": _log(0.5, 5.0), "velocity_i.xy": _log(0.05, 2.0),
             "velocity_d.xy": ("linear", 0.0, 1.0)},
 }
-# Tied keys: a name that sets several keys of the controller's table at once.
-TIED = {"ftsmc": {"switching": ("switching_x", "switching_y")},
-        "ntsmc": {"switching": ("switching_x", "switching_y", "switching_phi",
+# Tied keys: a name that sets several keys of the controller's table to one value (the x and y
+# channels of a symmetric vehicle, roll and pitch, every loop's remedy).
+TIED = {"ftsmc": {"k": ("k_x", "k_y"), "beta": ("beta_x", "beta_y"), "k_1": ("k_1x", "k_1y"),
+                  "switching": ("switching_x", "switching_y"), "width": ("width_x", "width_y")},
+        "ntsmc": {"beta_xy": ("beta_x", "beta_y"), "beta_attitude": ("beta_phi", "beta_theta"),
+                  "eta_xy": ("eta_x", "eta_y"), "width_xy": ("width_x", "width_y"),
+                  "width_attitude": ("width_phi", "width_theta"),
+                  "switching": ("switching_x", "switching_y", "switching_phi",
                                 "switching_theta")}}
 
 
@@ -142,15 +147,14 @@ def _current(base: Scenario, target: str) -> Any:
 
 
 def parse_bounds(items: Sequence[str]) -> Dict[str, Tuple[str, ...]]:
-    """--bound NAME=LOW,HIGH (or NAME=KIND,KIND,... for a chattering remedy) as a dict."""
+    """--bound NAME=LOW,HIGH (or NAME=A,B,... for a choice, e.g. a remedy) as a dict."""
     out: Dict[str, Tuple[str, ...]] = {}
     for item in items:
         name, sep, text = item.partition("=")
         parts = tuple(p.strip() for p in text.split(","))
-        if not sep or not name.strip() or not all(parts) or len(parts) < 2 and \
-                parts[0] not in SWITCHINGS:
+        if not sep or not name.strip() or not all(parts):
             raise ScenarioError(f"--bound {item!r}: expected NAME=LOW,HIGH (or "
-                                "NAME=sgn,sat,tanh for a remedy), e.g. --bound k_x=0.5,5")
+                                "NAME=A,B,... for a choice), e.g. --bound k_x=0.5,5")
         out[name.strip()] = parts
     return out
 
@@ -180,17 +184,25 @@ def gains_for(base: Scenario, controller: str, names: Optional[Sequence[str]] = 
     return gains
 
 
+def _choices(base: Scenario, key: str) -> Tuple[str, ...]:
+    """The values a choice key accepts (its rule in params)."""
+    table, _, name = key.rpartition(".")
+    node: Any = base
+    for part in table.split("."):
+        node = getattr(node, part)
+    field = {f.name: f for f in dataclasses.fields(node)}[name]
+    return tuple(rule_of(field).choices)
+
+
 def _gain(base: Scenario, name: str, targets: Tuple[str, ...], current: Any,
           default: Optional[tuple], given: Optional[Tuple[str, ...]]) -> Gain:
     if isinstance(current, str):
-        if current not in SWITCHINGS:
-            raise ScenarioError(f"--params {name}: a choice other than a chattering remedy "
-                                "cannot be searched")
-        choices = given or SWITCHINGS
-        bad = [c for c in choices if c not in SWITCHINGS]
-        if bad or len(set(choices)) != len(choices):
-            raise ScenarioError(f"--bound {name}={','.join(choices)}: must be distinct kinds "
-                                "among sgn, sat, tanh")
+        allowed = _choices(base, targets[0])
+        choices = given or allowed
+        bad = [c for c in choices if c not in allowed]
+        if bad or len(set(choices)) != len(choices) or len(choices) < 2:
+            raise ScenarioError(f"--bound {name}={','.join(choices)}: must be two or more "
+                                f"distinct values among {', '.join(allowed)}")
         return Gain(name, targets, "choice", choices=tuple(choices))
     if isinstance(current, bool) or not isinstance(current, (int, float)):
         raise ScenarioError(f"--params {name}: not a number or a chattering remedy")
