@@ -124,7 +124,7 @@ def _write(out_dir: str, controllers: List[str], plans: list, runs: int, seed: i
              + (" None of these seeds was a training seed of the tuning." if gains != "defaults"
                 else ""))
     outputs = {"leaderboard.csv": leaderboard_csv(rows),
-               "leaderboard.md": leaderboard_md(rows, scenarios, setup),
+               "leaderboard.md": leaderboard_md(rows, all_runs, scenarios, setup),
                "report.md": report_md(rows, all_runs, scenarios, controllers, setup)}
     for name, text in outputs.items():
         path = os.path.join(out_dir, name)

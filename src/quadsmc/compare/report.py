@@ -46,14 +46,36 @@ def scenario_table(rows: Sequence[Dict[str, Any]]) -> str:
     return _table(header, body)
 
 
-def leaderboard_md(rows: Sequence[Dict[str, Any]], scenarios: Sequence[str], intro: str) -> str:
+SAME_FLIGHT = ("The seeds do not change this scenario's flights (no turbulence, no sensor noise): "
+               "every controller flies the same flight on every seed, so each interval is a "
+               "point, and a paired test can only say that the one difference has the same sign "
+               "on every seed.")
+
+
+def deterministic(runs: Dict[str, Runs]) -> bool:
+    """Whether every controller flew the same flight on every seed (calm air, no noise)."""
+    for r in runs.values():
+        values = r.metric("tracking.rms_position")[r.ok]
+        if values.size > 1 and np.ptp(values) != 0:
+            return False
+    return True
+
+
+def _scenario_block(s: str, rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]]
+                    ) -> List[str]:
+    note = [SAME_FLIGHT, ""] if deterministic(runs[s]) else []
+    return note + [scenario_table([r for r in rows if r["scenario"] == s]), ""]
+
+
+def leaderboard_md(rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]],
+                   scenarios: Sequence[str], intro: str) -> str:
     parts = ["# Leaderboard", "", intro, ""]
     for s in scenarios:
-        parts += [f"## {s}", "", scenario_table([r for r in rows if r["scenario"] == s]), ""]
+        parts += [f"## {s}", "", *_scenario_block(s, rows, runs)]
     return "\n".join(parts)
 
 
-def _sentence(rows: List[Dict[str, Any]]) -> str:
+def _sentence(rows: List[Dict[str, Any]], same_flight: bool) -> str:
     ranked = sorted(rows, key=lambda r: r["rank"])
     best = ranked[0]
     name = STYLE[best["controller"]]["label"]
@@ -72,8 +94,12 @@ def _sentence(rows: List[Dict[str, Any]]) -> str:
             verdict = ("a significant difference" if second["wilcoxon_p"] is not None
                        and second["wilcoxon_p"] < SIGNIFICANCE else
                        "a difference the seeds do not show to be significant")
-            text += (f", ahead of {other} ({_cm(second['rms_position_median'])} cm, paired "
-                     f"p = {second['wilcoxon_p']:.2g}: {verdict})")
+            if same_flight:
+                text += (f", ahead of {other} ({_cm(second['rms_position_median'])} cm; the "
+                         "same flight on every seed)")
+            else:
+                text += (f", ahead of {other} ({_cm(second['rms_position_median'])} cm, paired "
+                         f"p = {second['wilcoxon_p']:.2g}: {verdict})")
             e1, e2 = best["effort_median"], second["effort_median"]
             v1, v2 = best["total_variation_per_s_median"], second["total_variation_per_s_median"]
             if e1 and e2 and v1 and v2:
@@ -116,7 +142,7 @@ def report_md(rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]],
     sentences = []
     for s in scenarios:
         these = [r for r in rows if r["scenario"] == s]
-        sentences.append("- " + _sentence(these))
+        sentences.append("- " + _sentence(these, deterministic(runs[s])))
         best = min(these, key=lambda r: r["rank"])
         if not best["domain_exits"]:
             wins[best["controller"]] = wins.get(best["controller"], 0) + 1
@@ -137,7 +163,7 @@ def report_md(rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]],
               "left the model's domain are counted and left out of every metric; a controller "
               "with any exit ranks after every controller without.", ""]
     for s in scenarios:
-        parts += [f"### {s}", "", scenario_table([r for r in rows if r["scenario"] == s]), "",
+        parts += [f"### {s}", "", *_scenario_block(s, rows, runs),
                   f"![{s} paths](figures/{s}-paths.png)", "",
                   f"![{s} error](figures/{s}-error.png)", "",
                   f"![{s} metrics](figures/{s}-boxes.png)", ""]
