@@ -252,3 +252,32 @@ def test_no_gain_set_in_the_domain_exits_3(tmp_path):
     assert proc.returncode == 3, proc.stderr
     assert "no gain set" in proc.stderr and len(proc.stderr.splitlines()) == 1
     assert (tmp_path / "t" / "history.csv").exists() and not (tmp_path / "t" / "best.toml").exists()
+
+
+def test_the_search_space_sets_tied_keys_vector_components_and_choices():
+    from quadsmc.tuning.space import gains_for, values_of
+    sc = load_scenario("crazyflie-circle")
+    ftsmc = gains_for(sc, "ftsmc")
+    assert [g.name for g in ftsmc] == ["k", "beta", "k_1", "switching", "width",
+                                       "acceleration", "observer_bandwidth"]
+    by = {g.name: g for g in ftsmc}
+    assert by["acceleration"].choices == ("nominal", "measured", "observer")
+    assert by["switching"].choices == ("sgn", "sat", "tanh")
+    values = [2.0, 3.0, 4.0, "tanh", 0.5, "observer", 20.0]
+    tuned = load_scenario(sc, values_of(sc, ftsmc, values))
+    assert (tuned.ftsmc.k_x, tuned.ftsmc.k_y, tuned.ftsmc.beta_x, tuned.ftsmc.beta_y) == \
+        (2.0, 2.0, 3.0, 3.0)
+    assert (tuned.ftsmc.switching_x, tuned.ftsmc.switching_y) == ("tanh", "tanh")
+    assert tuned.ftsmc.acceleration == "observer" and tuned.ftsmc.observer_bandwidth == 20.0
+    se3 = {g.name: g for g in gains_for(sc, "se3")}
+    over = values_of(sc, [se3["kp_position.xy"], se3["kd_position.z"]], [7.0, 11.0])
+    assert over == {"se3.kp_position": (7.0, 7.0, 15.0), "se3.kd_position": (4.0, 4.0, 11.0)}
+    # relative bounds: a factor of the vehicle's resolved value
+    assert se3["kp_attitude"].low == pytest.approx(0.25 * sc.se3.kp_attitude)
+    pid = {g.name: g for g in gains_for(sc, "pid")}
+    assert pid["time_scale"].high == pytest.approx(2 * sc.pid.time_scale)
+    # sta: every point of the box satisfies Levant's condition through the derived k1, k2
+    sta = {g.name: g for g in gains_for(sc, "sta")}
+    for L in (sta["L_position"].low, sta["L_position"].high):
+        k1, k2 = load_scenario(sc, {"sta.L_position": L}).sta.gains("position")
+        assert k2 > L and k1 ** 2 >= 4 * L * (k2 + L) / (k2 - L)
