@@ -38,12 +38,11 @@ def convergence_figure(path: str, rows: Sequence[Tuple[Sequence[Any], Evaluation
     cost = np.array([ev.cost for _, ev in rows])
     ok = np.array([ev.status == "ok" for _, ev in rows])
     n = np.arange(1, len(rows) + 1)
-    fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7.5, 4.6), layout="constrained")
     color = STYLE[controller]["color"]
-    label = "cost" if weight == 0 else "cost"
     if ok.any():
         ax.plot(n[ok], cost[ok], "o", ms=3.5, color=color, alpha=0.55,
-                label=f"{label} of an evaluation")
+                label="cost of an evaluation")
         best = np.minimum.accumulate(np.where(ok, cost, np.inf))
         seen = np.isfinite(best)
         ax.step(n[seen], best[seen], where="post", color="black", lw=1.6, label="best so far")
@@ -59,6 +58,7 @@ def convergence_figure(path: str, rows: Sequence[Tuple[Sequence[Any], Evaluation
     ax.set_ylabel(f"cost: median {what}")
     ax.set_title(title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3,
+              frameon=False)
     with writing(path):
         _save(fig, path)
