@@ -129,10 +129,12 @@ def paper_claim(rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]]
             continue
         p = paired_p(a, b)
         better = "FTSMC" if np.median(a - b) < 0 else "NTSMC"
+        verdict = ("the same flight on every seed, so no test" if deterministic(runs[s]) else
+                   f"p = {p:.2g}, " + ("significant" if p < SIGNIFICANCE else
+                                       "not significant"))
         lines.append(f"- {s}: {better} is better on the median paired difference "
                      f"({100 * float(np.median(a - b)):+.3g} cm, FTSMC minus NTSMC, over "
-                     f"{a.size} seeds; p = {p:.2g}, "
-                     f"{'significant' if p < SIGNIFICANCE else 'not significant'}).")
+                     f"{a.size} seeds; {verdict}).")
     return lines
 
 
