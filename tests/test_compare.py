@@ -102,8 +102,14 @@ def test_leaderboard_values_are_those_of_runs_csv(reference):
         best = min(board.values(), key=lambda r: float(r["rms_position_median"]))
         assert best["best"] == "true" and best["wilcoxon_p"] == ""
         a = np.array([float(r["tracking.rms_position"]) for r in per[best["controller"]]])
+        same = all(np.ptp([float(r["tracking.rms_position"]) for r in per[c]]) == 0
+                   for c in CONTROLLERS)
+        assert board[c]["same_flight_every_seed"] == ("true" if same else "false")
+        assert same == (s == "hummingbird-circle")   # calm air, no noise: one flight per seed
         for c in CONTROLLERS:
-            if c != best["controller"]:
+            if same:
+                assert board[c]["wilcoxon_p"] == ""
+            elif c != best["controller"]:
                 b = np.array([float(r["tracking.rms_position"]) for r in per[c]])
                 assert float(board[c]["wilcoxon_p"]) == wilcoxon(b, a).pvalue
 

@@ -20,7 +20,9 @@ interval of the median, BOOTSTRAP resamples of the runs, seeded by the study's s
 rms_position_median among the controllers with no domain exit, then the others by exits), best,
 and wilcoxon_p (the paired Wilcoxon signed-rank test, two-sided, of tracking.rms_position against
 the best on the seeds both kept in the domain: same seeds, same turbulence, so the pairs differ
-by the controller only; empty for the best itself).
+by the controller only; empty for the best itself, and empty where every controller flies the same
+flight on every seed, calm air without sensor noise, where the pairs are copies of one pair and
+no test applies), and same_flight_every_seed (true there).
 """
 from __future__ import annotations
 
@@ -35,7 +37,8 @@ from scipy.stats import wilcoxon
 COLUMNS = ("controller", "scenario", "runs", "domain_exits", "rms_position_median",
            "rms_position_p95", "max_position_error_p95", "rms_yaw_median", "effort_median",
            "saturated_fraction_median", "total_variation_per_s_median")
-EXTRA = ("rms_position_ci_low", "rms_position_ci_high", "rank", "best", "wilcoxon_p")
+EXTRA = ("rms_position_ci_low", "rms_position_ci_high", "rank", "best", "wilcoxon_p",
+         "same_flight_every_seed")
 BOOTSTRAP = 2000
 SIGNIFICANCE = 0.05
 TORQUES = ("controls.tau_theta.total_variation", "controls.tau_phi.total_variation",
@@ -107,6 +110,15 @@ def paired_p(a: np.ndarray, b: np.ndarray) -> Optional[float]:
     return float(wilcoxon(a, b).pvalue)
 
 
+def deterministic(runs: Dict[str, Runs]) -> bool:
+    """Whether every controller flew the same flight on every seed (calm air, no noise)."""
+    for r in runs.values():
+        values = r.metric("tracking.rms_position")[r.ok]
+        if values.size > 1 and np.ptp(values) != 0:
+            return False
+    return True
+
+
 def rows_for(scenario: str, runs: Dict[str, Runs], controllers: Sequence[str],
              seed: int) -> List[Dict[str, Any]]:
     """The leaderboard rows of one scenario, in the order of `controllers`."""
@@ -134,10 +146,12 @@ def rows_for(scenario: str, runs: Dict[str, Runs], controllers: Sequence[str],
         rows[i]["rank"] = rank
         rows[i]["best"] = rank == 1
     best = controllers[ranked[0]]
+    same = deterministic({c: runs[c] for c in controllers})
     for row in rows:
         c = row["controller"]
         both = runs[c].ok & runs[best].ok
-        row["wilcoxon_p"] = None if c == best else paired_p(
+        row["same_flight_every_seed"] = same
+        row["wilcoxon_p"] = None if c == best or same else paired_p(
             runs[c].metric("tracking.rms_position")[both],
             runs[best].metric("tracking.rms_position")[both])
     return rows

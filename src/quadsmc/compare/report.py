@@ -8,7 +8,7 @@ import numpy as np
 
 from ..plots import STYLE
 from ..report import _table
-from .leaderboard import SIGNIFICANCE, Runs, paired_p
+from .leaderboard import SIGNIFICANCE, Runs, deterministic, paired_p
 
 
 def _cm(v: Optional[float]) -> str:
@@ -19,7 +19,9 @@ def _g(v: Optional[float], scale: float = 1.0) -> str:
     return "-" if v is None else f"{scale * v:.3g}"
 
 
-def _p(p: Optional[float]) -> str:
+def _p(p: Optional[float], same: bool = False) -> str:
+    if same:
+        return "no test (same flight)"
     if p is None:
         return "-"
     return f"{p:.2g}" + (" (significant)" if p < SIGNIFICANCE else " (not significant)")
@@ -42,7 +44,9 @@ def scenario_table(rows: Sequence[Dict[str, Any]]) -> str:
                      _cm(row["rms_position_p95"]), _cm(row["max_position_error_p95"]),
                      _g(row["rms_yaw_median"], 1000.0), _g(row["effort_median"]),
                      _g(row["saturated_fraction_median"]),
-                     _g(row["total_variation_per_s_median"]), _p(row["wilcoxon_p"])])
+                     _g(row["total_variation_per_s_median"]),
+                     "-" if row["best"] else _p(row["wilcoxon_p"],
+                                                row["same_flight_every_seed"])])
     return _table(header, body)
 
 
@@ -50,15 +54,6 @@ SAME_FLIGHT = ("The seeds do not change this scenario's flights (no turbulence, 
                "every controller flies the same flight on every seed, so each interval is a "
                "point, and a paired test can only say that the one difference has the same sign "
                "on every seed.")
-
-
-def deterministic(runs: Dict[str, Runs]) -> bool:
-    """Whether every controller flew the same flight on every seed (calm air, no noise)."""
-    for r in runs.values():
-        values = r.metric("tracking.rms_position")[r.ok]
-        if values.size > 1 and np.ptp(values) != 0:
-            return False
-    return True
 
 
 def _scenario_block(s: str, rows: Sequence[Dict[str, Any]], runs: Dict[str, Dict[str, Runs]]
