@@ -93,7 +93,7 @@ def error_figure(path: str, sc: Scenario, controllers: Sequence[str],
             continue
         err = np.linalg.norm(env - ref[None], axis=2)
         p5, p50, p95 = np.percentile(err, [5, 50, 95], axis=0)
-        ax.fill_between(t, p5, p95, color=style["color"], alpha=0.18, lw=0)
+        ax.fill_between(t, p5, p95, color=style["color"], alpha=0.12, lw=0)
         ax.plot(t, p50, color=style["color"], lw=1.3,
                 label=f"{style['label']} median, 5-95 % (n={env.shape[0]})")
         floor.append(p50[p50 > 0].min() if (p50 > 0).any() else np.nan)
@@ -109,6 +109,7 @@ def error_figure(path: str, sc: Scenario, controllers: Sequence[str],
     _save(fig, path)
 
 
+SHORT = {"ftsmc": "FTSMC", "ntsmc": "NTSMC", "pid": "PID", "se3": "SE(3)", "sta": "STA"}
 BOXES = (("tracking.rms_position", "RMS position error [m]"),
          ("tracking.max_position", "max position error [m]"),
          ("tracking.rms_yaw", "RMS yaw error [rad]"),
@@ -136,8 +137,8 @@ def boxes_figure(path: str, controllers: Sequence[str], runs: Dict[str, Runs],
             for median in box["medians"]:
                 median.set_color("black")
         ax.set_xlim(0.4, len(controllers) + 0.6)
-        ax.set_xticks(range(1, len(controllers) + 1),
-                      [STYLE[c]["label"].replace(" ", "\n", 1) for c in controllers], fontsize=7)
+        ax.set_xticks(range(1, len(controllers) + 1), [SHORT.get(c, c) for c in controllers],
+                      fontsize=7)
         values = np.concatenate(data) if data else np.array([])
         if values.size and values.min() > 0 and values.max() > 30 * values.min():
             ax.set_yscale("log")
