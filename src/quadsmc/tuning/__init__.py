@@ -119,14 +119,14 @@ def run_tune(scenario: "str | Scenario", controller: str, runs: int, seed: int, 
 def _run(out_dir: str, gains: List[Gain], budget: int, runs: int, holdout_runs: int,
          common: Dict[str, Any], log: Callable[[str], None]) -> Dict[str, Any]:
     base, controller, seed = common["base"], common["controller"], common["seed"]
-    print_ = fingerprint(base, controller, gains, runs, seed, budget, common["metric"],
+    fp = fingerprint(base, controller, gains, runs, seed, budget, common["metric"],
                          common["effort"], common["weight"])
     request = {"scenario": base.name, "controller": controller,
                "gains": [g.text() for g in gains], "runs": runs, "seed": seed,
                "budget": budget, "metric": common["metric"], "effort": common["effort"],
                "weight": common["weight"]}
-    check_manifest(out_dir, print_, request, log)
-    history = History(out_dir, print_, [g.name for g in gains])
+    check_manifest(out_dir, fp, request, log)
+    history = History(out_dir, fp, [g.name for g in gains])
     kept = history.load(log)
     if kept:
         log(f"resuming: {kept} evaluations are replayed from {history.path}")
