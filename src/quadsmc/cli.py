@@ -427,11 +427,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _sub(sub, "tune", "tune a controller's gains by differential evolution on seeded "
              "training flights: best.toml, history.csv, convergence.png, holdout.json",
-             ("quadsmc tune crazyflie-circle --controller ftsmc --runs 8 --seed 1 --budget 80 "
-              "--out tune-ftsmc",
+             ("quadsmc tune crazyflie-hover-wind --controller ftsmc --runs 4 --seed 1 --budget 28 "
+              "--set sim.duration=5 --out tune-ftsmc",
               "quadsmc tune crazyflie-circle --controller se3 --params kp_position.xy,"
-              "kd_position.xy --bound kp_position.xy=2,20 --budget 40 --out tune-se3",
-              "quadsmc run tune-ftsmc/best.toml --controller ftsmc --out flight"),
+              "kd_position.xy --bound kp_position.xy=2,20 --runs 1 --budget 30 --out tune-se3 "
+              "&& quadsmc run tune-se3/best.toml --controller se3 --out flight"),
              (0, 2, 3, 130),
              notes="cost = median over the training seeds of --metric + --weight x median of "
              "--effort; a gain set\nwith which any seed leaves the model's domain is penalised "
@@ -474,8 +474,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "compare", "every controller on every scenario over the same seeds: "
              "leaderboard.csv, leaderboard.md, report.md, figures/",
              ("quadsmc compare --controllers ftsmc,ntsmc,pid,se3,sta --scenarios "
-              "crazyflie-circle,hummingbird-circle --runs 100 --seed 1 --gains tuned --out cmp",
-              "quadsmc compare --controllers ftsmc,ntsmc --scenarios paper-dryden --runs 50 "
+              "crazyflie-circle,hummingbird-circle --runs 10 --seed 1 --gains tuned --out cmp",
+              "quadsmc compare --controllers ftsmc,ntsmc --scenarios paper-dryden --runs 20 "
               "--gains defaults --out cmp-paper"), (0, 2, 130),
              notes="One Monte Carlo run per scenario in DIR/SCENARIO (resumable and locked as "
              "quadsmc montecarlo);\n--gains tuned flies quadsmc/gains/VEHICLE.toml, DIR the "
