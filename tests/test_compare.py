@@ -191,7 +191,12 @@ def test_a_gains_directory_is_flown(tmp_path):
 
 
 def test_shipped_tuned_gains_load_for_both_vehicles():
-    from quadsmc.compare.gains import apply_gains
+    from quadsmc.compare.gains import apply_gains, load_gains
+    for vehicle in ("crazyflie", "hummingbird"):   # one budget for all, and kept to
+        _, data = load_gains("tuned", vehicle)
+        budget = data["tuning"]["budget"]
+        for c in ("ftsmc", "ntsmc", "pid", "se3", "sta"):
+            assert 0 < data[c]["evaluations"] <= budget and data[c]["holdout_domain_exits"] == 0
     for name in ("crazyflie-circle", "hummingbird-circle"):
         sc, applied = apply_gains(load_scenario(name), "tuned",
                                   ["ftsmc", "ntsmc", "pid", "se3", "sta"])
