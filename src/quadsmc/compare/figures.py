@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 
 from ..core import reference_samples  # noqa: E402
 from ..montecarlo.plots import _save  # noqa: E402
@@ -50,9 +51,14 @@ def paths_figure(path: str, sc: Scenario, controllers: Sequence[str],
         az.plot(np.linspace(0.0, t[-1] if span else 0.0, 2000), ref[:, 2], color="0.2",
                 ls="--", lw=1.0)
         if env.shape[0] and span:
-            for run in env:
-                ax.plot(run[:, 0], run[:, 1], color=style["color"], lw=0.3, alpha=0.25)
-                az.plot(t, run[:, 2], color=style["color"], lw=0.3, alpha=0.25)
+            # every run as one collection per panel (thousands of separate lines are slow)
+            ax.add_collection(LineCollection(env[:, :, :2], colors=style["color"], lw=0.3,
+                                             alpha=0.25))
+            az.add_collection(LineCollection(
+                np.stack([np.broadcast_to(t, env.shape[:2]), env[:, :, 2]], axis=2),
+                colors=style["color"], lw=0.3, alpha=0.25))
+            ax.autoscale_view()
+            az.autoscale_view()
             med = np.median(env, axis=0)
             ax.plot(med[:, 0], med[:, 1], color=style["color"], lw=1.6,
                     label=f"median flight (n={env.shape[0]})")
