@@ -98,13 +98,15 @@ def error_figure(path: str, sc: Scenario, controllers: Sequence[str],
         if not env.shape[0] or not span:
             continue
         err = np.linalg.norm(env - ref[None], axis=2)
-        p5, p50, p95 = np.percentile(err, [5, 50, 95], axis=0)
+        # a start on the path has zero error at t = 0: left out of the log axis, not clipped to it
+        bands = np.percentile(err, [5, 50, 95], axis=0)
+        p5, p50, p95 = np.where(bands > 0, bands, np.nan)
         ax.fill_between(t, p5, p95, color=style["color"], alpha=0.12, lw=0)
         ax.plot(t, p50, color=style["color"], lw=1.3,
                 label=f"{style['label']} median, 5-95 % (n={env.shape[0]})")
-        floor.append(p50[p50 > 0].min() if (p50 > 0).any() else np.nan)
+        floor.append(np.nanmin(p50) if np.isfinite(p50).any() else np.nan)
     ax.set_yscale("log")
-    if floor and np.isfinite(floor).any():   # a start on the path has zero error at t = 0
+    if floor and np.isfinite(floor).any():
         ax.set_ylim(bottom=0.5 * np.nanmin(floor))
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"position error $|p - p_d|$ [m]")
