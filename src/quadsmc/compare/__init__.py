@@ -10,11 +10,10 @@ from __future__ import annotations
 import os
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
-from .. import core
 from ..montecarlo import Interrupted, run_montecarlo
 from ..montecarlo.cluster import parse_scheduler
-from ..montecarlo.engine import (check_chunk_memory, check_merge_memory, make_spec, plan,
-                                 run_seeds)
+from ..montecarlo.engine import (check_chunk_memory, check_controllers, check_merge_memory,
+                                 make_spec, plan, run_seeds)
 from ..montecarlo.store import check_out_dir, locked, merge_chunks, read_manifest, writing
 from ..output import write_json, write_text
 from ..scenario import Scenario, ScenarioError, load_scenario
@@ -27,12 +26,7 @@ __all__ = ["run_compare", "Interrupted"]
 
 
 def _check_names(controllers: Sequence[str], scenarios: Sequence[Any]) -> None:
-    if not controllers:
-        raise ScenarioError("--controllers: name at least one controller")
-    for c in controllers:
-        if c not in core.CONTROLLERS:
-            raise ScenarioError(f"--controllers: {c!r} is not a controller; one of "
-                                + ", ".join(core.CONTROLLERS))
+    check_controllers(controllers, "--controllers")
     if len(set(controllers)) != len(controllers):
         raise ScenarioError("--controllers: a controller is named twice")
     if not scenarios:

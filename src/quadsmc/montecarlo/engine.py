@@ -370,6 +370,15 @@ def chunk_shapes(spec: Spec, layout: Layout, chunk: int) -> Dict[str, Tuple[Tupl
     return shapes
 
 
+def check_controllers(controllers: Sequence[str], option: str) -> None:
+    """Refuses an empty list or a name that is not a controller, naming the option."""
+    if not controllers:
+        raise ScenarioError(f"{option}: name at least one controller")
+    for c in controllers:
+        if c not in core.CONTROLLERS:
+            raise ScenarioError(f"{option} = {c!r}: must be one of " + ", ".join(core.CONTROLLERS))
+
+
 def make_spec(scenario: Scenario, runs: int, seed: int, controllers: Sequence[str],
               varies: Sequence[Vary], keep_hz: Optional[float], chunk_size: int = 0) -> Spec:
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) \
@@ -378,12 +387,7 @@ def make_spec(scenario: Scenario, runs: int, seed: int, controllers: Sequence[st
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
             or not 0 <= seed < 2 ** 63:
         raise ScenarioError(f"--seed = {seed!r}: must be an integer from 0 to 2^63 - 1")
-    if not controllers:
-        raise ScenarioError("--controller: name at least one controller")
-    for c in controllers:
-        if c not in core.CONTROLLERS:
-            raise ScenarioError(f"--controller = {c!r}: must be one of "
-                                + ", ".join(core.CONTROLLERS))
+    check_controllers(controllers, "--controller")
     if keep_hz is not None:
         plant_hz = scenario.sim.control_rate_hz * scenario.sim.substeps
         if not (np.isfinite(keep_hz) and 0 < keep_hz <= plant_hz):
