@@ -2,8 +2,8 @@
 # AddressSanitizer and UndefinedBehaviorSanitizer, and single precision (-DQS_USE_FLOAT).
 #   make -C native test
 CC ?= cc
-STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fno-math-errno -Iinclude
-SANITIZE = -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -Iinclude \
+STRICT = -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fno-math-errno -ffp-contract=off -Iinclude
+SANITIZE = -std=c99 -Wall -Wextra -Werror -pedantic -O1 -g -ffp-contract=off -Iinclude \
            -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 SOURCES = $(wildcard src/flight/*.c src/sim/*.c)
 HEADERS = $(wildcard include/*.h src/*.h src/*/*.h) tests/check.h
@@ -51,7 +51,7 @@ FLIGHT_HEADERS = include/quadsmc_config.h include/quadsmc_reference.h include/qu
 FLIGHT_SOURCES = $(wildcard src/flight/*.c)
 SIM_SOURCES = $(wildcard src/sim/*.c)
 PRIVATE_HEADERS = $(wildcard src/*.h src/*/*.h)
-LIB_CFLAGS = -std=c99 -O2 -fno-math-errno -Wall -Wextra -Werror -pedantic
+LIB_CFLAGS = -std=c99 -O2 -fno-math-errno -ffp-contract=off -Wall -Wextra -Werror -pedantic
 include cortex-m4f.mk
 
 HOST = $(BUILD)/host

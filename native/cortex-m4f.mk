@@ -3,8 +3,10 @@
 # semantics), and it lets sqrtf, fabsf and fmaf become the FPU's VSQRT, VABS and VFMA instead of
 # library calls that could write errno (docs/embedded.md). It does not stop a library function from
 # writing errno: the flight code calls none that can (elementary.c), which the symbol scan checks.
+# -ffp-contract=off: no FMA the source does not write (the ISO -std=c99 default, stated because the
+# lane kernels, compiled in GNU mode per ISA level, must not contract either: docs/lanes.md).
 ARM_CC = arm-none-eabi-gcc
 ARM_AR = arm-none-eabi-ar
 CORTEX_M4F_CFLAGS = -std=c99 -O2 -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
-                    -DQS_USE_FLOAT -fno-math-errno -Wall -Wextra -Werror -pedantic \
+                    -DQS_USE_FLOAT -fno-math-errno -ffp-contract=off -Wall -Wextra -Werror -pedantic \
                     -Wdouble-promotion -ffunction-sections -fdata-sections -fstack-usage

@@ -22,21 +22,23 @@ from quadsmc.scenario import ScenarioError
 # --- the set-point flights of today, byte for byte ------------------------------------------------
 
 # sha256 of `quadsmc run PRESET --controller CONTROLLER`'s timeseries.csv before the laws took
-# references (the round-2 baseline), on x86-64 Linux.
+# references (the round-2 baseline), on x86-64 Linux; taken again, once, when the core's own sin
+# and cos replaced libm's (issue 10, docs/lanes.md: the last bits moved, at most 1e-12 of a
+# column's range for FTSMC and 6e-11 for NTSMC, whose sgn flips with them).
 BASELINE_SHA256 = {
-    ("paper", "ftsmc"): "64bef25443ae5a92998d3ec65370ff21992505a607a05367c77dffdd93210f23",
-    ("paper", "ntsmc"): "5b6fece9ae5b5b6f94677b20ff29440927948a8a50a3a8eda2e9b31cd7b81699",
+    ("paper", "ftsmc"): "72c33a0fc9fc2f9d5af44d81ed0c7f1d5bf1044dc93dd955277599d48d189ee5",
+    ("paper", "ntsmc"): "9ac43052e836618708d308247e7dd838ea3486920a3e6b724cb66bdb78a348c8",
     ("paper-nominal", "ftsmc"): "d4d74e445917cbc923cf93240c2ae37db39929b2fe870ace07a60cc487d47fb2",
-    ("paper-nominal", "ntsmc"): "42b0fb7b130dacb6d89bb0c6f5f56060ddf0c67be6a2449a6ecc1d25c5bba681",
-    ("paper-dryden", "ftsmc"): "b7165caee0c16fc3229e4bd0600f1f8ae22e2a809df2928e6eac35b8652d858e",
-    ("paper-dryden", "ntsmc"): "2954a8c4ec3b2ae57613d392cb31f52654e31089357154293ded41122e0e882e",
-    ("paper-gust", "ftsmc"): "50c82649eb8863f9817b406af11e1da35a4e9c26b26a98234e9ea4e9264b2edc",
-    ("paper-gust", "ntsmc"): "3f34a8a63897e18ed0252eac3ac5fd611bbdc64c74fa33c2bb4b8d10c24160c3",
+    ("paper-nominal", "ntsmc"): "4b9c5f1b8fd5b9eda3ebff811953a63de12eb38298dddae413c53517b27428db",
+    ("paper-dryden", "ftsmc"): "5f156ffc74ff1b9a9027968b7761dd03235b7158b3542ffa0c69b5e3de37df11",
+    ("paper-dryden", "ntsmc"): "c8df073955f7922d5119978d26fcc731055af63a6c1d0277954e17be1a73ddfc",
+    ("paper-gust", "ftsmc"): "d4765676d1e58b202eeb50ed33e56f6ac9d467563856be683b440cb25dd4c972",
+    ("paper-gust", "ntsmc"): "bfa72ba969c9ca4e90ffaec723b241064516f4414a3d6b21c540a68858f3b453",
 }
 
 
 @pytest.mark.skipif(sys.platform != "linux" or platform.machine() != "x86_64",
-                    reason="the baseline digests were taken with glibc's libm on x86-64")
+                    reason="the baseline digests were taken with glibc's libm (exp, atan, ...) on x86-64")
 @pytest.mark.parametrize("preset,controller", sorted(BASELINE_SHA256))
 def test_set_point_flights_are_unchanged_byte_for_byte(tmp_path, preset, controller):
     """For a constant set-point the laws for references are today's laws, operation for

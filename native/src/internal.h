@@ -11,38 +11,39 @@ static inline qs_real qs_sgn(qs_real v)
     return (qs_real)((v > 0) - (v < 0));
 }
 
-/* exp, expm1, tanh, log and x^e (x >= 0) that never write errno (flight/elementary.c), and in float
- * sin and cos without newlib's large-argument reduction. */
+/* exp, expm1, tanh, log and x^e (x >= 0) that never write errno, and sin and cos, the same bits at
+ * every lane width and ISA level (flight/elementary.c, lanes/lane_sincos.h). */
 qs_real qs_exp(qs_real x);
 qs_real qs_expm1(qs_real x);
 qs_real qs_tanh(qs_real x);
 qs_real qs_log(qs_real x);
 qs_real qs_pow_positive(qs_real x, qs_real e);
-#ifdef QS_USE_FLOAT
-qs_real qs_sinf(qs_real x);
-qs_real qs_cosf(qs_real x);
-#endif
+qs_real qs_sin(qs_real x);
+qs_real qs_cos(qs_real x);
+void qs_sincos(qs_real x, qs_real *s, qs_real *c);
+
+/* sin and cos on every path, both builds: the core's own (lanes/lane_sincos.h), not libm's, so
+ * that a flight gives the same bits alone, in any group of lanes and at any ISA level (docs/lanes.md),
+ * and whatever the platform's libm. */
+#undef QS_SIN
+#undef QS_COS
+#define QS_SIN qs_sin
+#define QS_COS qs_cos
 
 /* The core's math in float, the build for a flight computer: these instead of libm's, whose exp,
- * expm1, tanh, log and pow may write errno (newlib's do: its global reentrancy structure), and
- * whose sin and cos bring a reduction of large arguments of 2.8 KB and 480 bytes of stack
- * (docs/embedded.md). Double, the host simulator's precision, keeps libm's: every double result
- * stays the bits it always was. */
+ * expm1, tanh, log and pow may write errno (newlib's do: its global reentrancy structure)
+ * (docs/embedded.md). Double, the host simulator's precision, keeps libm's for these. */
 #ifdef QS_USE_FLOAT
 #undef QS_EXP
 #undef QS_EXPM1
 #undef QS_TANH
 #undef QS_LOG
 #undef QS_POW
-#undef QS_SIN
-#undef QS_COS
 #define QS_EXP qs_exp
 #define QS_EXPM1 qs_expm1
 #define QS_TANH qs_tanh
 #define QS_LOG qs_log
 #define QS_POW qs_pow_positive
-#define QS_SIN qs_sinf
-#define QS_COS qs_cosf
 #endif
 
 /* x^e for x >= 0, with the exponents of the paper's laws (1/2, 3/2 of Table 1; the thirds of

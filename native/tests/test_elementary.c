@@ -1,5 +1,5 @@
-/* test_elementary.c - the flight code's errno-free elementary functions (flight/elementary.c)
- * against long double libm (an oracle some 11 bits finer than double), in ulps of qs_real over
+/* test_elementary.c - the flight code's errno-free elementary functions (flight/elementary.c) and
+ * its sine and cosine (lanes/lane_sincos.h) against long double libm (an oracle some 11 bits finer than double), in ulps of qs_real over
  * sweeps of their arguments; their special values; that none of them writes errno even where C99
  * lets libm report a range or domain error; and the Table 1 sinusoids at t = 10,000 s given in two
  * parts (sinusoids.c) against the closed form: in float as accurate as at t = 0, in double within
@@ -8,9 +8,11 @@
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "check.h"
 #include "../src/internal.h"
+#include "../src/lanes/lane_sincos.h"
 
 #ifdef QS_USE_FLOAT
 #define MANTISSA_BITS 24
@@ -87,30 +89,118 @@ static void test_accuracy(void)
 }
 
 #ifdef QS_USE_FLOAT
-static qs_real sin_of(qs_real x) { return QS_SIN(x); }   /* qs_sinf in float (internal.h) */
-static qs_real cos_of(qs_real x) { return QS_COS(x); }
+#define SINCOS_MAX 4096.0L        /* 2^12 */
+#define MULTIPLES_MAX 2607L       /* k pi/2 <= 2^12 */
+#define NEXT(x, to) nextafterf(x, to)
+#else
+#define SINCOS_MAX 134217728.0L   /* 2^27 */
+#define MULTIPLES_MAX 85445659L   /* k pi/2 <= 2^27 */
+#define NEXT(x, to) nextafter(x, to)
+#endif
 
-/* The float build's own sine and cosine against long double, near 0, over the angles and reduced
- * phases the flight code takes, and far out. */
+/* The worst error of qs_sin and qs_cos at x and its two neighbours on each side, and at -x. */
+static double sin_cos_around(qs_real x, double worst)
+{
+    int side, step;
+    for (side = -1; side <= 1; side += 2) {
+        qs_real y = x;
+        for (step = 0; step <= 2; ++step) {
+            const qs_real v[2] = {y, -y};
+            int k;
+            for (k = 0; k < 2; ++k) {
+                double u = ulps(qs_sin(v[k]), sinl((long double)v[k]));
+                if (u > worst)
+                    worst = u;
+                u = ulps(qs_cos(v[k]), cosl((long double)v[k]));
+                if (u > worst)
+                    worst = u;
+            }
+            y = NEXT(y, side * (qs_real)HUGE_VAL);
+        }
+    }
+    return worst;
+}
+
+/* The core's sine and cosine (lanes/lane_sincos.h) against long double over their whole range
+ * |x| <= 2^27 (double) or 2^12 (float), near 0, over the angles and reduced phases the flights
+ * take, and at the doubles (floats) nearest to multiples k pi/2 of pi/2, where the reduction
+ * cancels most: every k up to 10^6 and 10^6 drawn ones beyond; bound 1 ulp (fdlibm's kernels:
+ * measured 0.78 in double, 0.80 in float). Beyond the range, infinities and NaN: NaN. */
 static void test_sin_cos(void)
 {
-    double u;
-    u = sweep(sin_of, sinl, -1e-3L, 1e-3L, 20000);
+    const long double half_pi = 1.570796326794896619231321691639751442L;
+    unsigned long state = 12345;
+    double u, worst = 0;
+    long i, k;
+    u = sweep(qs_sin, sinl, -1e-3L, 1e-3L, 20000);
     CHECK(u <= 1.0, "sin near 0: %.3f ulp (bound 1)", u);
-    u = sweep(sin_of, sinl, -7, 7, 200000);
-    CHECK(u <= 1.5, "sin on [-7, 7]: %.3f ulp (bound 1.5)", u);
-    printf("INFO sin: %.3f ulp\n", u);
-    u = sweep(cos_of, cosl, -7, 7, 200000);
-    CHECK(u <= 1.5, "cos on [-7, 7]: %.3f ulp (bound 1.5)", u);
-    printf("INFO cos: %.3f ulp\n", u);
-    u = sweep(sin_of, sinl, 1000, 1e5L, 200000);
-    CHECK(u <= 2.0, "sin on [1e3, 1e5]: %.3f ulp (bound 2)", u);
-    u = sweep(cos_of, cosl, -1e5L, -1000, 200000);
-    CHECK(u <= 2.0, "cos on [-1e5, -1e3]: %.3f ulp (bound 2)", u);
-    CHECK(QS_SIN(0) == 0 && signbit(QS_SIN(QS_R(-0.0))) && QS_COS(0) == 1, "sin(+-0), cos(0)");
-    CHECK(isnan(QS_SIN((qs_real)HUGE_VAL)) && isnan(QS_COS((qs_real)NAN)), "sin(inf), cos(NaN)");
+    u = sweep(qs_sin, sinl, -7, 7, 400000);
+    CHECK(u <= 1.0, "sin on [-7, 7]: %.3f ulp (bound 1)", u);
+    printf("INFO sin: %.3f ulp on [-7, 7]\n", u);
+    u = sweep(qs_cos, cosl, -7, 7, 400000);
+    CHECK(u <= 1.0, "cos on [-7, 7]: %.3f ulp (bound 1)", u);
+    printf("INFO cos: %.3f ulp on [-7, 7]\n", u);
+    u = sweep(qs_sin, sinl, -SINCOS_MAX, SINCOS_MAX, 400000);
+    CHECK(u <= 1.0, "sin on +-%g: %.3f ulp (bound 1)", (double)SINCOS_MAX, u);
+    u = sweep(qs_cos, cosl, -SINCOS_MAX, SINCOS_MAX, 400000);
+    CHECK(u <= 1.0, "cos on +-%g: %.3f ulp (bound 1)", (double)SINCOS_MAX, u);
+    printf("INFO sin, cos: %.3f ulp over +-%g\n", u, (double)SINCOS_MAX);
+    for (i = 0; i < 2000000; ++i) {
+        if (i < 1000000 && i <= MULTIPLES_MAX)
+            k = i;
+        else {   /* a 64-bit LCG (Knuth's MMIX constants) */
+            state = state * 6364136223846793005UL + 1442695040888963407UL;
+            k = (long)((state >> 20) % (unsigned long)MULTIPLES_MAX);
+        }
+        worst = sin_cos_around((qs_real)((long double)k * half_pi), worst);
+    }
+    CHECK(worst <= 1.0, "sin, cos near multiples of pi/2: %.3f ulp (bound 1)", worst);
+    printf("INFO sin, cos near multiples of pi/2: %.3f ulp\n", worst);
+    CHECK(qs_sin(0) == 0 && !signbit(qs_sin(0)) && signbit(qs_sin(QS_R(-0.0))) && qs_cos(0) == 1,
+          "sin(+-0), cos(0)");
+    CHECK(qs_sin((qs_real)SINCOS_MAX) == qs_sin((qs_real)SINCOS_MAX)
+          && isnan(qs_sin(NEXT((qs_real)SINCOS_MAX, (qs_real)HUGE_VAL)))
+          && isnan(qs_cos(-NEXT((qs_real)SINCOS_MAX, (qs_real)HUGE_VAL)))
+          && isnan(qs_sin(QS_R(1e30))), "sin, cos beyond +-%g are NaN", (double)SINCOS_MAX);
+    CHECK(isnan(qs_sin((qs_real)HUGE_VAL)) && isnan(qs_cos(-(qs_real)HUGE_VAL))
+          && isnan(qs_sin((qs_real)NAN)) && isnan(qs_cos((qs_real)NAN)), "sin, cos of inf, NaN");
 }
-#endif
+
+static int same_bits(qs_real a, qs_real b)
+{
+    return memcmp(&a, &b, sizeof a) == 0 || (a != a && b != b);
+}
+
+/* qs_sin, qs_cos and qs_sincos (one lane, with the shortcuts one lane can take) give the bits of
+ * the branch-free qs_lane_sincos every lane width computes, signed zeros included, over the range,
+ * at quadrant boundaries and beyond it. */
+static void test_sin_cos_are_the_lane_bits(void)
+{
+    int ok = 1;
+    long i;
+    for (i = -400000; i <= 400000; ++i) {
+        const qs_real xs[3] = {(qs_real)((long double)i * 1e-5L),
+                               (qs_real)((long double)i * (SINCOS_MAX / 400000)),
+                               (qs_real)((long double)i * 0.785398163397448309615660845819875721L)};
+        int k;
+        for (k = 0; k < 3; ++k) {
+            qs_real s, c, s1, c1;
+            qs_lane_sincos(xs[k], &s, &c);
+            qs_sincos(xs[k], &s1, &c1);
+            ok &= same_bits(s, qs_sin(xs[k])) && same_bits(c, qs_cos(xs[k]))
+                  && same_bits(s, s1) && same_bits(c, c1);
+        }
+    }
+    {
+        const qs_real special[4] = {QS_R(-0.0), 0, (qs_real)(SINCOS_MAX * 2), (qs_real)NAN};
+        for (i = 0; i < 4; ++i) {
+            qs_real s, c;
+            qs_lane_sincos(special[i], &s, &c);
+            ok &= same_bits(s, qs_sin(special[i])) && same_bits(c, qs_cos(special[i]));
+        }
+    }
+    CHECK(ok, "qs_sin, qs_cos, qs_sincos give qs_lane_sincos's bits");
+}
 
 static void test_special_values(void)
 {
@@ -223,9 +313,8 @@ int main(void)
 {
     test_floor();
     test_accuracy();
-#ifdef QS_USE_FLOAT
     test_sin_cos();
-#endif
+    test_sin_cos_are_the_lane_bits();
     test_special_values();
     test_no_errno();
     test_sinusoids_long_flight();

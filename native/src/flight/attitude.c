@@ -63,10 +63,12 @@ void qs_quaternion_from_rotation(const qs_real R[9], qs_real q[4])
  *     [ cph st                -sph        cph ct              ] */
 void qs_rotation_from_euler(const qs_real euler[3], qs_real R[9])
 {
-    const qs_real st = QS_SIN(euler[0]), ct = QS_COS(euler[0]);
-    const qs_real sph = QS_SIN(euler[1]), cph = QS_COS(euler[1]);
-    const qs_real sps = QS_SIN(euler[2]), cps = QS_COS(euler[2]);
-    const qs_real m10 = sph * st, m12 = sph * ct;   /* rows 0 and 1 of Rx(-phi) Ry(-theta) */
+    qs_real st, ct, sph, cph, sps, cps, m10, m12;
+    qs_sincos(euler[0], &st, &ct);
+    qs_sincos(euler[1], &sph, &cph);
+    qs_sincos(euler[2], &sps, &cps);
+    m10 = sph * st;   /* rows 0 and 1 of Rx(-phi) Ry(-theta) */
+    m12 = sph * ct;
     R[0] = cps * ct - sps * m10;
     R[1] = -sps * cph;
     R[2] = -cps * st - sps * m12;
@@ -97,10 +99,8 @@ typedef struct {
 static qs_tilt_trig tilt_trig(const qs_real euler[3])
 {
     qs_tilt_trig t;
-    t.st = QS_SIN(euler[0]);
-    t.ct = QS_COS(euler[0]);
-    t.sph = QS_SIN(euler[1]);
-    t.cph = QS_COS(euler[1]);
+    qs_sincos(euler[0], &t.st, &t.ct);
+    qs_sincos(euler[1], &t.sph, &t.cph);
     return t;
 }
 

@@ -13,8 +13,10 @@
  *   log:   x = 2^k (1 + f), 1 + f in [sqrt(1/2), sqrt(2)), log(1 + f) = 2 atanh(f / (2 + f)) by
  *          its series, the small terms added last (fdlibm's arrangement); log x kept as hi + lo.
  *   pow:   x^e = e^(e log x) for x > 0, e log x carried in two parts (an exact product by fma).
+ *   sin, cos: lanes/lane_sincos.h (fdlibm), one lane.
  * Errors against a correctly rounded result are measured in native/tests/test_elementary.c. */
 #include "flight_internal.h"
+#include "../lanes/lane_sincos.h"
 
 #ifdef QS_USE_FLOAT
 #define LN2_HI QS_R(6.93138122558593750e-01)     /* 0x3f317180: 12 trailing zero bits */
@@ -204,83 +206,64 @@ qs_real qs_pow_positive(qs_real x, qs_real e)
     return qs_exp(y) * (1 + y_lo);
 }
 
-#ifdef QS_USE_FLOAT
-/* sin and cos in float, without newlib's sinf and cosf: their reduction of large arguments
- * (Payne and Hanek, __kernel_rem_pio2f) costs 2.8 KB of flash and 480 bytes of stack that the
- * flight code's arguments (angles, phases already reduced in turns) never need, and their
- * reduction beyond pi/4 some 60 instructions. Here x = n pi/2 + r, |r| <= pi/4, with pi/2 in three
- * floats and each step an fma (x - n pi/2 to a few ulps of r for |x| < 1e5; beyond it the result
- * stays in [-1, 1] but loses accuracy), then the Taylor series of sin r (to r^9) or cos r (to
- * r^10), whose next terms are below 2^-28, and the quadrant by symmetry. */
-#define PIO2_HI QS_R(1.5707963705062866)
-#define PIO2_MID QS_R(-4.3711388286737929e-08)
-#define PIO2_LO QS_R(-1.7151245100058819e-15)
-#define INV_PIO2 QS_R(0.63661977236758134)
-#define PI_OVER_4 QS_R(0.78539816339744831)
+/* sin and cos, in both precisions: the branch-free fdlibm reduction and kernels of
+ * lanes/lane_sincos.h at one lane, so the same bits as every lane of the batch kernels
+ * (docs/lanes.md). One lane may branch where the lanes cannot: it skips the reduction's two-sums
+ * when n = 0 (|x| < pi/4 about: the reduction is then x itself, exactly) and evaluates only the
+ * kernels the quadrant needs; the results are the bits qs_lane_sincos gives (test_elementary.c
+ * compares them). In float they also spare the flight computer newlib's sinf and cosf, whose
+ * reduction of large arguments (Payne and Hanek) costs 2.8 KB of flash and 480 bytes of stack that
+ * the flight code's arguments (angles, phases already reduced) never need. Accurate to 0.8 ulp for
+ * |x| <= 2^27 (double) or 2^12 (float), NaN beyond (native/tests/test_elementary.c). */
 
-static qs_real sin_kernel(qs_real r)
-{
-    const qs_real z = r * r;
-    qs_real p;
-    if (QS_FABS(r) < QS_R(2.44140625e-4))   /* 2^-12: r^3/6 is below half an ulp of r */
-        return r;
-    p = QS_FMA(z, QS_R(2.75573192239858906526e-6), QS_R(-1.98412698412698412698e-4));
-    p = QS_FMA(z, p, QS_R(8.33333333333333333333e-3));
-    p = QS_FMA(z, p, QS_R(-1.66666666666666666667e-1));
-    return QS_FMA(r * z, p, r);
-}
+/* n = 0: t is the rounder itself (then |x| < pi/4 about, and x is in the range) */
+#define REDUCES_TO_ITSELF(x) ((x) * QS_SINCOS_TWO_OVER_PI + QS_SINCOS_ROUNDER == QS_SINCOS_ROUNDER)
+#define OUT_OF_RANGE(x) (!(QS_FABS(x) <= QS_SINCOS_MAX))
 
-/* cos r = w + ((1 - w) - z/2 + z^2 P(z)) with w = 1 - z/2 rounded: the rounding of w is
- * recovered exactly ((1 - w) - z/2), so the result keeps about half an ulp (fdlibm's k_cos). */
-static qs_real cos_kernel(qs_real r)
+void qs_sincos(qs_real x, qs_real *s, qs_real *c)
 {
-    const qs_real z = r * r, half_z = QS_R(0.5) * z, w = 1 - half_z;
-    qs_real p = QS_FMA(z, QS_R(-2.75573192239858906526e-7), QS_R(2.48015873015873015873e-5));
-    p = QS_FMA(z, p, QS_R(-1.38888888888888888889e-3));
-    p = QS_FMA(z, p, QS_R(4.16666666666666666667e-2));
-    return w + QS_FMA(z * z, p, (1 - w) - half_z);
-}
-
-/* r and the quadrant n mod 4 of x = n pi/2 + r. */
-static int reduce_pio2(qs_real x, qs_real *r)
-{
-    qs_real n;
-    if (QS_FABS(x) <= PI_OVER_4) {
-        *r = x;
-        return 0;
+    qs_real n, y0, y1, ks, kc;
+    unsigned q;
+    if (REDUCES_TO_ITSELF(x)) {
+        *s = qs_lane_sin_kernel0(x);
+        *c = qs_lane_cos_kernel0(x);
+        return;
     }
-    n = (qs_real)(long)(x * INV_PIO2 + (x < 0 ? QS_R(-0.5) : QS_R(0.5)));
-    *r = QS_FMA(-n, PIO2_LO, QS_FMA(-n, PIO2_MID, QS_FMA(-n, PIO2_HI, x)));
-    return (int)((long)n & 3);
+    if (OUT_OF_RANGE(x)) {
+        *s = *c = x - x + (qs_real)NAN;
+        return;
+    }
+    q = (unsigned)(qs_lane_reduce_pio2(x, &n, &y0, &y1) & 3);
+    ks = qs_lane_sin_kernel(y0, y1);
+    kc = qs_lane_cos_kernel(y0, y1);
+    *s = q & 1 ? kc : ks;              /* quadrants 1, 3: swapped */
+    *c = q & 1 ? ks : kc;
+    if (q & 2)                         /* 2, 3: sin negated */
+        *s = -*s;
+    if ((q + 1) & 2)                   /* 1, 2: cos negated */
+        *c = -*c;
 }
 
-qs_real qs_sinf(qs_real x)
+/* sin x (cosine 0) or cos x (cosine 1) */
+static qs_real sin_or_cos(qs_real x, unsigned cosine)
 {
-    qs_real r;
-    int quadrant;
-    if (x - x != 0)   /* infinite or NaN */
-        return x - x;
-    quadrant = reduce_pio2(x, &r);
-    switch (quadrant) {
-    case 1:  return cos_kernel(r);
-    case 2:  return -sin_kernel(r);
-    case 3:  return -cos_kernel(r);
-    default: return sin_kernel(r);
-    }
+    qs_real n, y0, y1, k;
+    unsigned q;
+    if (REDUCES_TO_ITSELF(x))
+        return cosine ? qs_lane_cos_kernel0(x) : qs_lane_sin_kernel0(x);
+    if (OUT_OF_RANGE(x))
+        return x - x + (qs_real)NAN;
+    q = (unsigned)(qs_lane_reduce_pio2(x, &n, &y0, &y1) & 3) + cosine;   /* cos x = sin(x + pi/2) */
+    k = q & 1 ? qs_lane_cos_kernel(y0, y1) : qs_lane_sin_kernel(y0, y1);
+    return q & 2 ? -k : k;
 }
 
-qs_real qs_cosf(qs_real x)
+qs_real qs_sin(qs_real x)
 {
-    qs_real r;
-    int quadrant;
-    if (x - x != 0)
-        return x - x;
-    quadrant = reduce_pio2(x, &r);
-    switch (quadrant) {
-    case 1:  return -sin_kernel(r);
-    case 2:  return -cos_kernel(r);
-    case 3:  return sin_kernel(r);
-    default: return cos_kernel(r);
-    }
+    return sin_or_cos(x, 0);
 }
-#endif
+
+qs_real qs_cos(qs_real x)
+{
+    return sin_or_cos(x, 1);
+}

@@ -24,10 +24,12 @@ void qs_desired_rotation(const qs_real force[3], qs_real yaw, const qs_real R[9]
                          qs_real R_des[9])
 {
     const qs_real b3[3] = {R[2], R[5], R[8]};
-    const qs_real cy = QS_COS(yaw), sy = QS_SIN(yaw);
-    const qs_real c1[3] = {cy, sy, 0};
-    qs_real b3_des[3], b2_des[3], b1_des[3], norm2, norm;
+    qs_real cy, sy, c1[3], b3_des[3], b2_des[3], b1_des[3], norm2, norm;
     int i;
+    qs_sincos(yaw, &sy, &cy);
+    c1[0] = cy;
+    c1[1] = sy;
+    c1[2] = 0;
     norm2 = force[0] * force[0] + force[1] * force[1] + force[2] * force[2];
     for (i = 0; i < 3; ++i)
         b3_des[i] = norm2 > 0 ? force[i] : b3[i];

@@ -90,13 +90,13 @@ static void tick_init(paper_tick *k, const qs_controller_params *p, const qs_mea
     k->p = p;
     k->m = m;
     k->sp = sp;
-    k->trig[0] = QS_SIN(m->euler[0]);
-    k->trig[1] = QS_COS(m->euler[0]);
-    k->trig[2] = QS_SIN(m->euler[1]);
-    k->trig[3] = QS_COS(m->euler[1]);
+    qs_sincos(m->euler[0], &k->trig[0], &k->trig[1]);
+    qs_sincos(m->euler[1], &k->trig[2], &k->trig[3]);
     k->rotated = frame == QS_FRAME_YAW;
-    k->cos_psi = k->rotated ? QS_COS(m->euler[2]) : 1;
-    k->sin_psi = k->rotated ? QS_SIN(m->euler[2]) : 0;
+    if (k->rotated)
+        qs_sincos(m->euler[2], &k->sin_psi, &k->cos_psi);
+    else
+        k->cos_psi = 1, k->sin_psi = 0;
     to_frame(k, m->position[0], m->position[1], k->position);
     if (k->rotated)
         to_frame(k, m->position[0] - sp->position[0], m->position[1] - sp->position[1],

@@ -90,8 +90,7 @@ static void attitude_error(const qs_real R[9], const qs_real R_d[9], qs_real wei
             x[i] = b1[i] + w * t[i] + ut[i];   /* R_red^T b1_d */
         half = QS_R(0.5) * QS_ATAN2(R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
                                     R[0] * x[0] + R[3] * x[1] + R[6] * x[2]);
-        cy = QS_COS(weight * half);
-        sy = QS_SIN(weight * half);
+        qs_sincos(weight * half, &sy, &cy);
         qs_mat3_transpose_vec(R, v, r);
         q[0] = r[0] * cy + r[1] * sy;
         q[1] = r[1] * cy - r[0] * sy;

@@ -29,8 +29,9 @@ static void fill_nan(qs_setpoint *out)
 static void sinusoid_axis(qs_setpoint *out, int axis, qs_real offset, qs_real amplitude,
                           qs_real omega, qs_real phase, int use_cos)
 {
-    const qs_real s = QS_SIN(phase), c = QS_COS(phase);
+    qs_real s, c;
     const qs_real a1 = amplitude * omega, a2 = a1 * omega, a3 = a2 * omega, a4 = a3 * omega;
+    qs_sincos(phase, &s, &c);
     if (use_cos) {   /* offset + A cos(phase) */
         out->position[axis] = offset + amplitude * c;
         out->velocity[axis] = -a1 * s;

@@ -19,8 +19,7 @@ static void sincos_turns(qs_real u, qs_real *s, qs_real *c)
 {
     qs_real r, s0, c0;
     const long k = quadrant_of_turns(u, &r);
-    s0 = QS_SIN(r);
-    c0 = QS_COS(r);
+    qs_sincos(r, &s0, &c0);
     switch (k) {
     case 1:  *s = c0;  *c = -s0; break;
     case 2:  *s = -s0; *c = -c0; break;
@@ -67,8 +66,10 @@ void qs_sinusoid_channel(const qs_sinusoids *d, int i, qs_real t_whole, qs_real 
     {   /* double keeps 1e-10 rad at t = 10,000 s without the reduction; this is the formula
          * every double result was computed with, kept bit for bit (docs/embedded.md) */
         const qs_real arg = w * t_whole + w * t_fraction + d->phase[i];
-        s = QS_SIN(arg);
-        c = n_orders > 1 ? QS_COS(arg) : 0;
+        if (n_orders > 1)
+            qs_sincos(arg, &s, &c);
+        else
+            s = QS_SIN(arg), c = 0;
     }
 #endif
     out[0] = a * s;

@@ -26,10 +26,12 @@ static void drag_accel(const qs_plant_params *plant, const qs_real state[12], co
 /* The rotor axis of eq. (1): b3 = (-sin th, cos th sin ph, cos th cos ph). */
 static void rotor_axis(qs_real theta, qs_real phi, qs_real b3[3])
 {
-    const qs_real ct = QS_COS(theta);
-    b3[0] = -QS_SIN(theta);
-    b3[1] = ct * QS_SIN(phi);
-    b3[2] = ct * QS_COS(phi);
+    qs_real st, ct, sp, cp;
+    qs_sincos(theta, &st, &ct);
+    qs_sincos(phi, &sp, &cp);
+    b3[0] = -st;
+    b3[1] = ct * sp;
+    b3[2] = ct * cp;
 }
 
 void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real wind[3],
@@ -49,11 +51,11 @@ void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
                          const qs_real input[4], const qs_real accel_disturbance[6],
                          const qs_real wind[3], qs_real state_dot[12])
 {
-    const qs_real st = QS_SIN(state[QS_THETA]), ct = QS_COS(state[QS_THETA]);
-    const qs_real sp = QS_SIN(state[QS_PHI]), cp = QS_COS(state[QS_PHI]);
     const qs_real thrust_accel = input[QS_U] / plant->m;
-    qs_real drag[3] = {0, 0, 0};
+    qs_real drag[3] = {0, 0, 0}, st, ct, sp, cp;
     int i;
+    qs_sincos(state[QS_THETA], &st, &ct);
+    qs_sincos(state[QS_PHI], &sp, &cp);
 
     if (plant->d_xy != 0 || plant->d_z != 0 || plant->cd_area != 0) {
         const qs_real b3[3] = {-st, ct * sp, ct * cp};
@@ -75,8 +77,7 @@ static void stepper_sync(qs_sinusoid_stepper *st, const qs_sinusoids *d)
     int i;
     for (i = 0; i < 6; ++i) {
         const qs_real arg = d->omega[i] * t + d->phase[i];
-        st->sin_now[i] = QS_SIN(arg);
-        st->cos_now[i] = QS_COS(arg);
+        qs_sincos(arg, &st->sin_now[i], &st->cos_now[i]);
     }
 }
 
@@ -84,10 +85,8 @@ void qs_sinusoid_stepper_init(qs_sinusoid_stepper *st, const qs_sinusoids *d, qs
 {
     int i;
     for (i = 0; i < 6; ++i) {
-        st->sin_half[i] = QS_SIN(QS_R(0.5) * d->omega[i] * h);
-        st->cos_half[i] = QS_COS(QS_R(0.5) * d->omega[i] * h);
-        st->sin_full[i] = QS_SIN(d->omega[i] * h);
-        st->cos_full[i] = QS_COS(d->omega[i] * h);
+        qs_sincos(QS_R(0.5) * d->omega[i] * h, &st->sin_half[i], &st->cos_half[i]);
+        qs_sincos(d->omega[i] * h, &st->sin_full[i], &st->cos_full[i]);
     }
     st->h = h;
     st->step = 0;

@@ -12,7 +12,9 @@ static void rotate_heading(qs_real c, qs_real s, const qs_real uvw[3], qs_real w
 
 void qs_wind_heading_to_world(qs_real heading, const qs_real uvw[3], qs_real world[3])
 {
-    rotate_heading(QS_COS(heading), QS_SIN(heading), uvw, world);
+    qs_real s, c;
+    qs_sincos(heading, &s, &c);
+    rotate_heading(c, s, uvw, world);
 }
 
 /* n steps of turbulence at a fixed airspeed: out holds n rows of u, v, w, p, q, r. */
@@ -43,8 +45,7 @@ qs_real qs_wind_airspeed(const qs_wind_config *w, const qs_real mean[3], const q
 
 void qs_wind_init(qs_wind_state *ws, const qs_wind_config *w, uint64_t seed, const qs_real velocity[3])
 {
-    ws->heading_cos = QS_COS(w->mean_heading);
-    ws->heading_sin = QS_SIN(w->mean_heading);
+    qs_sincos(w->mean_heading, &ws->heading_sin, &ws->heading_cos);
     ws->mean[0] = w->mean_speed * ws->heading_cos;
     ws->mean[1] = w->mean_speed * ws->heading_sin;
     ws->mean[2] = 0;
