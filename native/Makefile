@@ -10,15 +10,38 @@ HEADERS = $(wildcard include/*.h src/*.h src/*/*.h) tests/check.h
 TESTS = $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
 BIN = tests/bin
 
+# The lane type and the lane sine and cosine at every width (docs/lanes.md): tests/lanes/lane_check.c
+# compiled once per ISA level, run by tests/lanes/main.c where the processor has the level; x86-64
+# only (elsewhere the core has the scalar level alone).
+LANE_CFLAGS = -std=gnu99 -Wall -Wextra -Werror -O2 -fno-math-errno -ffp-contract=off -Iinclude
+LANE_LEVELS = scalar sse2 avx2 avx512
+LANE_FLAGS_scalar = -DQS_W=1
+LANE_FLAGS_sse2 = -DQS_W=2
+LANE_FLAGS_avx2 = -DQS_W=4 -march=x86-64-v3
+LANE_FLAGS_avx512 = -DQS_W=8 -march=x86-64-v4
+ifneq (,$(findstring x86_64,$(shell $(CC) -dumpmachine)))
+LANE_TESTS = $(BIN)/lanes
+endif
+
 .PHONY: test clean
 # first the libraries (the flight code compiled alone, with only the flight headers, as for a
 # microcontroller), then the tests
-test: lib $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float)
+test: lib $(foreach t,$(TESTS),$(BIN)/$(t) $(BIN)/$(t)-sanitize $(BIN)/$(t)-float) $(LANE_TESTS)
 	@set -e; for t in $(TESTS); do \
 	  for v in "" -sanitize -float; do \
 	    echo "== $$t$$v"; ./$(BIN)/$$t$$v; \
 	  done; \
 	done
+	@set -e; for t in $(LANE_TESTS); do echo "== lanes"; ./$$t; done
+
+$(BIN)/lane-check-%.o: tests/lanes/lane_check.c $(HEADERS)
+	@mkdir -p $(BIN)
+	$(CC) $(LANE_CFLAGS) $(LANE_FLAGS_$*) -DLANE_CHECK=lane_check_$* -c -o $@ $<
+
+$(BIN)/lanes: tests/lanes/main.c $(foreach l,$(LANE_LEVELS),$(BIN)/lane-check-$(l).o) $(SOURCES) $(HEADERS)
+	@mkdir -p $(BIN)
+	$(CC) $(STRICT) -o $@ tests/lanes/main.c $(foreach l,$(LANE_LEVELS),$(BIN)/lane-check-$(l).o) \
+	    $(SOURCES) -lm -pthread
 
 $(BIN)/%: tests/%.c $(SOURCES) $(HEADERS)
 	@mkdir -p $(BIN)

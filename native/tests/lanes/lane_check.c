@@ -1,0 +1,102 @@
+/* lane_check.c - the lane type (src/lanes/lane.h) and the lane sine and cosine at one width,
+ * compiled once per ISA level by native/Makefile (QS_W and -march given there, LANE_CHECK naming
+ * the entry point) and run by main.c where the processor has the level: every lane of
+ * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
+ * elementary.c), whichever arguments its neighbours hold; select, sqrt, abs, any, gather and
+ * scatter (a tail group included) against their scalar meaning. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "../../src/internal.h"
+#include "../../src/lanes/lane_sincos.h"
+
+static int same_bits(qs_real a, qs_real b)
+{
+    return memcmp(&a, &b, sizeof a) == 0 || (a != a && b != b);
+}
+
+typedef struct {
+    qs_real a, b;
+    int tag;
+} record;   /* a struct with a per-lane field, for gather and scatter */
+
+int LANE_CHECK(long *checks)
+{
+    enum { N = 200000 };
+    int failed = 0;
+    long i;
+    *checks = 0;
+    for (i = 0; i < N; ++i) {
+        qs_lane x, s, c;
+        int k;
+        for (k = 0; k < QS_W; ++k) {   /* lanes hold unrelated arguments: neighbours' */
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            const qs_real scale = k % 3 == 0 ? QS_R(1e-5) : (k % 3 == 1 ? QS_R(0.7853981633974483)
+                                                              : QS_R(671.08864));
+            qs_lane_set(&x, k, (qs_real)(j - N / 2) * scale);
+        }
+        if (i == 0)
+            qs_lane_set(&x, 0, QS_R(-0.0));
+        if (i == 1)
+            qs_lane_set(&x, QS_W - 1, (qs_real)NAN);
+        if (i == 2)
+            qs_lane_set(&x, QS_W / 2, QS_R(3e8));
+        qs_lane_sincos(x, &s, &c);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(s, k), qs_sin(xk)) || !same_bits(qs_lane_get(c, k), qs_cos(xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: sincos(%.17g) = %.17g, %.17g; scalar %.17g, %.17g\n",
+                           QS_W, k, (double)xk, (double)qs_lane_get(s, k), (double)qs_lane_get(c, k),
+                           (double)qs_sin(xk), (double)qs_cos(xk));
+                ++failed;
+            }
+            *checks += 2;
+        }
+    }
+    {   /* select, sqrt, abs, any */
+        qs_lane a, b, r, q;
+        qs_lane_mask m;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            qs_lane_set(&a, k, (qs_real)k - QS_R(1.5));
+            qs_lane_set(&b, k, QS_R(10.0) + (qs_real)k);
+        }
+        m = a > 0;
+        r = qs_lane_select(m, a, b);
+        q = qs_lane_sqrt(qs_lane_abs(a) * QS_R(3.3));
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real ak = (qs_real)k - QS_R(1.5);
+            failed += qs_lane_get(r, k) != (ak > 0 ? ak : QS_R(10.0) + (qs_real)k);
+            failed += !same_bits(qs_lane_get(q, k), QS_SQRT(QS_FABS(ak) * QS_R(3.3)));
+            *checks += 2;
+        }
+        failed += qs_lane_any(m) != (QS_W > 2);       /* lanes 2.. are positive */
+        failed += qs_lane_any(a > QS_R(100.0)) != 0;
+        *checks += 2;
+    }
+    {   /* gather and scatter of a field, a full group and a tail of QS_W - 1 */
+        record rec[QS_W];
+        qs_lane v;
+        int k, count;
+        for (count = QS_W; count >= QS_W - 1 && count >= 1; --count) {
+            for (k = 0; k < QS_W; ++k) {
+                rec[k].a = (qs_real)(k + 1);
+                rec[k].b = -1;
+                rec[k].tag = k;
+            }
+            v = qs_lane_gather(&rec[0].a, sizeof rec[0], count, QS_R(42.0));
+            for (k = 0; k < QS_W; ++k) {
+                failed += qs_lane_get(v, k) != (k < count ? (qs_real)(k + 1) : QS_R(42.0));
+                ++*checks;
+            }
+            qs_lane_scatter(v * 2, &rec[0].b, sizeof rec[0], count);
+            for (k = 0; k < QS_W; ++k) {
+                failed += rec[k].b != (k < count ? (qs_real)(2 * (k + 1)) : -1) || rec[k].tag != k;
+                ++*checks;
+            }
+        }
+    }
+    return failed;
+}
