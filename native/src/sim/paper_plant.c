@@ -1,74 +1,36 @@
-/* paper_plant.c - the quadrotor model of eq. (1) and the Table 1 disturbances stepped over RK4. */
+/* paper_plant.c - the quadrotor model of eq. (1) (written over the lane type in
+ * lanes/paper_plant_lane.h) and the Table 1 disturbances stepped over RK4. */
 #include "sim_internal.h"
+#include "../lanes/paper_plant_lane.h"
 
-/* Drag acceleration from the air-relative velocity v_a = v - W (dryden.md): linear rotor drag
- * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis b3:
- * R D R^T = d_xy I + (d_z - d_xy) b3 b3^T; plus quadratic body drag -rho C_D A |v_a| v_a / (2 m). */
-static void drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real b3[3],
-                       const qs_real wind[3], qs_real accel[3])
+/* The plant's own parameters as one lane. */
+static qs_plant_lanes one_lane(const qs_plant_params *plant)
 {
-    const qs_real inv_m = 1 / plant->m;
-    qs_real va[3], along = 0, linear, axial, quadratic = 0;
-    int i;
-    for (i = 0; i < 3; ++i) {
-        va[i] = state[QS_X_DOT + i] - wind[i];
-        along += b3[i] * va[i];
-    }
-    if (plant->cd_area != 0)
-        quadratic = QS_R(0.5) * plant->air_density * plant->cd_area
-                    * QS_SQRT(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]);
-    linear = (plant->d_xy + quadratic) * inv_m;
-    axial = (plant->d_z - plant->d_xy) * along * inv_m;
-    for (i = 0; i < 3; ++i)
-        accel[i] = -(linear * va[i] + axial * b3[i]);
-}
-
-/* The rotor axis of eq. (1): b3 = (-sin th, cos th sin ph, cos th cos ph). */
-static void rotor_axis(qs_real theta, qs_real phi, qs_real b3[3])
-{
-    qs_real st, ct, sp, cp;
-    qs_sincos(theta, &st, &ct);
-    qs_sincos(phi, &sp, &cp);
-    b3[0] = -st;
-    b3[1] = ct * sp;
-    b3[2] = ct * cp;
+    qs_plant_lanes p;
+    qs_plant_lanes_gather(&p, plant, sizeof *plant, 1);
+    return p;
 }
 
 void qs_drag_accel(const qs_plant_params *plant, const qs_real state[12], const qs_real wind[3],
                    qs_real accel[3])
 {
-    qs_real b3[3];
-    rotor_axis(state[QS_THETA], state[QS_PHI], b3);
-    drag_accel(plant, state, b3, wind, accel);
+    const qs_plant_lanes p = one_lane(plant);
+    qs_real st, ct, sp, cp, b3[3];
+    qs_sincos(state[QS_THETA], &st, &ct);   /* the rotor axis of eq. (1) */
+    qs_sincos(state[QS_PHI], &sp, &cp);
+    b3[0] = -st;
+    b3[1] = ct * sp;
+    b3[2] = ct * cp;
+    qs_lane_drag_accel(&p, state, b3, wind, accel);
 }
 
-/* eq. (1), mass placed as in Lozano (2010):
- *   m x_ddot = -u sin(theta),  m y_ddot = u cos(theta) sin(phi),
- *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
- * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
- * and the drag of the wind W. */
+/* eq. (1) with the drag of the wind: lanes/paper_plant_lane.h at one lane. */
 void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
                          const qs_real input[4], const qs_real accel_disturbance[6],
                          const qs_real wind[3], qs_real state_dot[12])
 {
-    const qs_real thrust_accel = input[QS_U] / plant->m;
-    qs_real drag[3] = {0, 0, 0}, st, ct, sp, cp;
-    int i;
-    qs_sincos(state[QS_THETA], &st, &ct);
-    qs_sincos(state[QS_PHI], &sp, &cp);
-
-    if (plant->d_xy != 0 || plant->d_z != 0 || plant->cd_area != 0) {
-        const qs_real b3[3] = {-st, ct * sp, ct * cp};
-        drag_accel(plant, state, b3, wind, drag);
-    }
-    for (i = 0; i < 6; ++i)
-        state_dot[i] = state[i + 6];
-    state_dot[QS_X_DOT] = -thrust_accel * st + accel_disturbance[0] + drag[0];
-    state_dot[QS_Y_DOT] = thrust_accel * ct * sp + accel_disturbance[1] + drag[1];
-    state_dot[QS_Z_DOT] = thrust_accel * ct * cp - plant->g + accel_disturbance[2] + drag[2];
-    state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + accel_disturbance[3];
-    state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + accel_disturbance[4];
-    state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + accel_disturbance[5];
+    const qs_plant_lanes p = one_lane(plant);
+    qs_lane_paper_derivative(&p, state, input, accel_disturbance, wind, state_dot);
 }
 
 static void stepper_sync(qs_sinusoid_stepper *st, const qs_sinusoids *d)

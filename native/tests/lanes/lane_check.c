@@ -3,13 +3,18 @@
  * the entry point) and run by main.c where the processor has the level: every lane of
  * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
  * elementary.c), whichever arguments its neighbours hold; select, sqrt, abs, any, gather and
- * scatter (a tail group included) against their scalar meaning. */
+ * scatter (a tail group included) against their scalar meaning; the paper's plant
+ * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
+ * and without body drag), state, input, disturbance and wind, against the scalar
+ * qs_plant_derivative bit for bit. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "../../src/internal.h"
 #include "../../src/lanes/lane_sincos.h"
+#include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/sim/sim_internal.h"
 
 static int same_bits(qs_real a, qs_real b)
 {
@@ -20,6 +25,65 @@ typedef struct {
     qs_real a, b;
     int tag;
 } record;   /* a struct with a per-lane field, for gather and scatter */
+
+/* a 64-bit LCG (Knuth's MMIX constants) mapped to [lo, hi) */
+static qs_real draw(unsigned long *state, qs_real lo, qs_real hi)
+{
+    *state = *state * 6364136223846793005UL + 1442695040888963407UL;
+    return lo + (hi - lo) * (qs_real)(*state >> 11) * QS_R(1.1102230246251565e-16);
+}
+
+static int check_paper_plant(long *checks)
+{
+    unsigned long rng = 99;
+    int failed = 0, trial, k, i;
+    for (trial = 0; trial < 20000; ++trial) {
+        qs_plant_params plants[QS_W];
+        qs_real x[QS_W][12], u[QS_W][4], d[QS_W][6], w[QS_W][3], dx[12];
+        qs_plant_lanes p;
+        qs_lane xl[12], ul[4], dl[6], wl[3], dxl[12];
+        for (k = 0; k < QS_W; ++k) {
+            const int kind = (trial + k) % 4;   /* no drag, rotor drag, + body drag, body alone */
+            plants[k].m = draw(&rng, QS_R(0.5), 3);
+            plants[k].g = draw(&rng, QS_R(9.7), QS_R(9.9));
+            plants[k].d_xy = kind == 1 || kind == 2 ? draw(&rng, 0, QS_R(0.5)) : 0;
+            plants[k].d_z = kind == 1 || kind == 2 ? draw(&rng, 0, QS_R(0.5)) : 0;
+            plants[k].cd_area = kind >= 2 ? draw(&rng, 0, QS_R(0.1)) : 0;
+            plants[k].air_density = draw(&rng, 1, QS_R(1.3));
+            for (i = 0; i < 12; ++i)
+                x[k][i] = draw(&rng, -3, 3);
+            for (i = 0; i < 4; ++i)
+                u[k][i] = draw(&rng, -2, 20);
+            for (i = 0; i < 6; ++i)
+                d[k][i] = draw(&rng, -1, 1);
+            for (i = 0; i < 3; ++i)
+                w[k][i] = draw(&rng, -8, 8);
+        }
+        qs_plant_lanes_gather(&p, plants, sizeof plants[0], QS_W);
+        for (i = 0; i < 12; ++i)
+            xl[i] = qs_lane_gather(&x[0][i], sizeof x[0], QS_W, 0);
+        for (i = 0; i < 4; ++i)
+            ul[i] = qs_lane_gather(&u[0][i], sizeof u[0], QS_W, 0);
+        for (i = 0; i < 6; ++i)
+            dl[i] = qs_lane_gather(&d[0][i], sizeof d[0], QS_W, 0);
+        for (i = 0; i < 3; ++i)
+            wl[i] = qs_lane_gather(&w[0][i], sizeof w[0], QS_W, 0);
+        qs_lane_paper_derivative(&p, xl, ul, dl, wl, dxl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_plant_derivative(&plants[k], x[k], u[k], d[k], w[k], dx);
+            for (i = 0; i < 12; ++i) {
+                if (!same_bits(qs_lane_get(dxl[i], k), dx[i])) {
+                    if (failed < 5)
+                        printf("FAIL W=%d lane %d: plant derivative %d: %.17g, scalar %.17g\n",
+                               QS_W, k, i, (double)qs_lane_get(dxl[i], k), (double)dx[i]);
+                    ++failed;
+                }
+                ++*checks;
+            }
+        }
+    }
+    return failed;
+}
 
 int LANE_CHECK(long *checks)
 {
@@ -98,5 +162,5 @@ int LANE_CHECK(long *checks)
             }
         }
     }
-    return failed;
+    return failed + check_paper_plant(checks);
 }

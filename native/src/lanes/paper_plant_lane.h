@@ -1,0 +1,90 @@
+/* paper_plant_lane.h - the paper's plant, eq. (1) with the drag of the wind (dryden.md), written
+ * once over qs_lane (lane.h): the scalar core's qs_plant_derivative is this at one lane
+ * (sim/paper_plant.c), and the lane kernels run it at W lanes, each flight with its own
+ * parameters, so that both give the same bits (native/tests/lanes/lane_check.c). Where a flight's
+ * path differs (drag on or off, body drag or none) both sides are computed and selected per lane,
+ * the side a flight does not take contributing exactly what the scalar code's skipped branch did. */
+#ifndef QUADSMC_PAPER_PLANT_LANE_H
+#define QUADSMC_PAPER_PLANT_LANE_H
+
+#include "quadsmc.h"
+#include "lane_sincos.h"
+
+/* qs_plant_params, one lane per flight */
+typedef struct {
+    qs_lane m, g, d_xy, d_z, cd_area, air_density;
+} qs_plant_lanes;
+
+/* Lane i from plants[i * stride bytes] (count flights; the rest repeat the first). */
+static inline void qs_plant_lanes_gather(qs_plant_lanes *p, const qs_plant_params *plants,
+                                         size_t stride, int count)
+{
+    p->m = qs_lane_gather(&plants->m, stride, count, plants->m);
+    p->g = qs_lane_gather(&plants->g, stride, count, plants->g);
+    p->d_xy = qs_lane_gather(&plants->d_xy, stride, count, plants->d_xy);
+    p->d_z = qs_lane_gather(&plants->d_z, stride, count, plants->d_z);
+    p->cd_area = qs_lane_gather(&plants->cd_area, stride, count, plants->cd_area);
+    p->air_density = qs_lane_gather(&plants->air_density, stride, count, plants->air_density);
+}
+
+/* Drag acceleration from the air-relative velocity v_a = v - W: linear rotor drag
+ * -R D R^T v_a / m with D = diag(d_xy, d_xy, d_z), which depends only on the rotor axis b3:
+ * R D R^T = d_xy I + (d_z - d_xy) b3 b3^T; plus quadratic body drag -rho C_D A |v_a| v_a / (2 m)
+ * (0 where C_D A is 0). */
+static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane state[12],
+                                      const qs_lane b3[3], const qs_lane wind[3], qs_lane accel[3])
+{
+    const qs_lane inv_m = 1 / p->m;
+    qs_lane va[3], along = qs_lane_splat(0), linear, axial, quadratic;
+    int i;
+    for (i = 0; i < 3; ++i) {
+        va[i] = state[QS_X_DOT + i] - wind[i];
+        along += b3[i] * va[i];
+    }
+    quadratic = qs_lane_select(p->cd_area != 0,
+                               QS_R(0.5) * p->air_density * p->cd_area
+                               * qs_lane_sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]),
+                               qs_lane_splat(0));
+    linear = (p->d_xy + quadratic) * inv_m;
+    axial = (p->d_z - p->d_xy) * along * inv_m;
+    for (i = 0; i < 3; ++i)
+        accel[i] = -(linear * va[i] + axial * b3[i]);
+}
+
+/* eq. (1), mass placed as in Lozano (2010):
+ *   m x_ddot = -u sin(theta),  m y_ddot = u cos(theta) sin(phi),
+ *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
+ * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
+ * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had). */
+static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lane state[12],
+                                            const qs_lane input[4], const qs_lane gamma[6],
+                                            const qs_lane wind[3], qs_lane state_dot[12])
+{
+    const qs_lane thrust_accel = input[QS_U] / p->m;
+    const qs_lane_mask drag_on = (p->d_xy != 0) | (p->d_z != 0) | (p->cd_area != 0);
+    qs_lane st, ct, sp, cp, b3[3], drag[3];
+    int i;
+    qs_lane_sincos(state[QS_THETA], &st, &ct);
+    qs_lane_sincos(state[QS_PHI], &sp, &cp);
+    b3[0] = -st;
+    b3[1] = ct * sp;
+    b3[2] = ct * cp;
+    if (qs_lane_any(drag_on)) {
+        qs_lane_drag_accel(p, state, b3, wind, drag);
+        for (i = 0; i < 3; ++i)
+            drag[i] = qs_lane_select(drag_on, drag[i], qs_lane_splat(0));
+    } else {
+        for (i = 0; i < 3; ++i)
+            drag[i] = qs_lane_splat(0);
+    }
+    for (i = 0; i < 6; ++i)
+        state_dot[i] = state[i + 6];
+    state_dot[QS_X_DOT] = -thrust_accel * st + gamma[0] + drag[0];
+    state_dot[QS_Y_DOT] = thrust_accel * ct * sp + gamma[1] + drag[1];
+    state_dot[QS_Z_DOT] = thrust_accel * ct * cp - p->g + gamma[2] + drag[2];
+    state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + gamma[3];
+    state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + gamma[4];
+    state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + gamma[5];
+}
+
+#endif /* QUADSMC_PAPER_PLANT_LANE_H */
