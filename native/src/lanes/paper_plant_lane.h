@@ -87,4 +87,26 @@ static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_la
     state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + gamma[5];
 }
 
+/* Classical fourth-order Runge-Kutta over [t, t + h] of eq. (1), input held, disturbances and
+ * wind at t, t + h/2 and t + h (sim/sim.c gives them; the same operations, in the same order, as
+ * its step of any plant). */
+static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const qs_lane input[4],
+                                     const qs_lane gamma_0[6], const qs_lane gamma_half[6],
+                                     const qs_lane gamma_1[6], const qs_lane wind_0[3],
+                                     const qs_lane wind_half[3], const qs_lane wind_1[3],
+                                     qs_lane x[12])
+{
+    qs_lane k1[12], k2[12], k3[12], k4[12], tmp[12];
+    int i;
+    qs_lane_paper_derivative(p, x, input, gamma_0, wind_0, k1);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
+    qs_lane_paper_derivative(p, tmp, input, gamma_half, wind_half, k2);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
+    qs_lane_paper_derivative(p, tmp, input, gamma_half, wind_half, k3);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
+    qs_lane_paper_derivative(p, tmp, input, gamma_1, wind_1, k4);
+    for (i = 0; i < 12; ++i)
+        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
 #endif /* QUADSMC_PAPER_PLANT_LANE_H */

@@ -2,6 +2,7 @@
  * lanes/paper_plant_lane.h) and the Table 1 disturbances stepped over RK4. */
 #include "sim_internal.h"
 #include "../lanes/paper_plant_lane.h"
+#include "../lanes/sinusoids_lane.h"
 
 /* The plant's own parameters as one lane. */
 static qs_plant_lanes one_lane(const qs_plant_params *plant)
@@ -33,48 +34,25 @@ void qs_plant_derivative(const qs_plant_params *plant, const qs_real state[12],
     qs_lane_paper_derivative(&p, state, input, accel_disturbance, wind, state_dot);
 }
 
-static void stepper_sync(qs_sinusoid_stepper *st, const qs_sinusoids *d)
-{
-    const qs_real t = (qs_real)st->step * st->h;
-    int i;
-    for (i = 0; i < 6; ++i) {
-        const qs_real arg = d->omega[i] * t + d->phase[i];
-        qs_sincos(arg, &st->sin_now[i], &st->cos_now[i]);
-    }
-}
-
+/* The stepper of the Table 1 sinusoids: lanes/sinusoids_lane.h at one lane. */
 void qs_sinusoid_stepper_init(qs_sinusoid_stepper *st, const qs_sinusoids *d, qs_real h)
 {
-    int i;
-    for (i = 0; i < 6; ++i) {
-        qs_sincos(QS_R(0.5) * d->omega[i] * h, &st->sin_half[i], &st->cos_half[i]);
-        qs_sincos(d->omega[i] * h, &st->sin_full[i], &st->cos_full[i]);
-    }
+    qs_lane_sinusoids_rotations(d->omega, h, st->sin_half, st->cos_half, st->sin_full,
+                                st->cos_full);
     st->h = h;
     st->step = 0;
-    stepper_sync(st, d);
+    qs_lane_sinusoids_sync(d->omega, d->phase, st->step, st->h, st->sin_now, st->cos_now);
 }
 
-/* Gamma at t, t + h/2 and t + h of the current step (sin(a + b) = sin a cos b + cos a sin b),
- * then on to the next step. */
+/* Gamma at t, t + h/2 and t + h of the current step, then on to the next step. */
 void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
                       qs_real at_t[6], qs_real at_half[6], qs_real at_full[6])
 {
-    int i;
-    for (i = 0; i < 6; ++i) {
-        const qs_real a = d->amplitude[i];
-        const qs_real s = st->sin_now[i], c = st->cos_now[i];
-        const qs_real s_full = s * st->cos_full[i] + c * st->sin_full[i];
-        const qs_real c_full = c * st->cos_full[i] - s * st->sin_full[i];
-        at_t[i] = a * s;
-        at_half[i] = a * (s * st->cos_half[i] + c * st->sin_half[i]);
-        at_full[i] = a * s_full;
-        st->sin_now[i] = s_full;
-        st->cos_now[i] = c_full;
-    }
+    qs_lane_sinusoids_rk4(d->amplitude, st->sin_now, st->cos_now, st->sin_half, st->cos_half,
+                          st->sin_full, st->cos_full, at_t, at_half, at_full);
     st->step += 1;
     if (st->step % QS_SINUSOID_RESYNC == 0)
-        stepper_sync(st, d);
+        qs_lane_sinusoids_sync(d->omega, d->phase, st->step, st->h, st->sin_now, st->cos_now);
 }
 
 /* The measurement of the paper's plant: its state as position, Euler angles, velocity and

@@ -2,6 +2,7 @@
  * by fixed-step RK4 with an integer number of substeps per control period, every step recorded
  * (or every record_every-th) and the streaming metrics updated. */
 #include "sim_internal.h"
+#include "../lanes/paper_plant_lane.h"
 
 static int is_finite(qs_real v)
 {
@@ -30,11 +31,12 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
 
 
 /* Classical fourth-order Runge-Kutta over [t, t + h] on the plant's n states, input and
- * turbulence held, disturbances and gust at t, t + h/2, t + h. Inlined with a constant n for the
- * paper's plant (rk4_step), so that its loops keep constant bounds. */
-static inline void rk4_step_n(const qs_scenario *sc, const int n, qs_sinusoid_stepper *stepper,
-                              const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
-                              const qs_real input[8])
+ * turbulence held, disturbances and gust at t, t + h/2, t + h: the paper's plant by its step over
+ * the lane type at one lane (lanes/paper_plant_lane.h, the lane kernels' step), the rigid body by
+ * the same operations here. */
+static void rk4_step(const qs_scenario *sc, const int n, qs_sinusoid_stepper *stepper,
+                     const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
+                     const qs_real input[8])
 {
     qs_real k1[QS_PLANT_MAX_STATE], k2[QS_PLANT_MAX_STATE], k3[QS_PLANT_MAX_STATE];
     qs_real k4[QS_PLANT_MAX_STATE], tmp[QS_PLANT_MAX_STATE];
@@ -52,6 +54,13 @@ static inline void rk4_step_n(const qs_scenario *sc, const int n, qs_sinusoid_st
                 wind_half[i] = wind_1[i] = wind_0[i];
         }
     }
+    if (sc->plant_model != QS_PLANT_RIGID_BODY) {
+        qs_plant_lanes p;
+        qs_plant_lanes_gather(&p, &sc->plant, sizeof sc->plant, 1);
+        qs_lane_paper_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind_0, wind_half, wind_1,
+                          x);
+        return;
+    }
     qs_plant_eval(sc, x, input, gamma_0, wind_0, k1);
     for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
     qs_plant_eval(sc, tmp, input, gamma_half, wind_half, k2);
@@ -61,16 +70,6 @@ static inline void rk4_step_n(const qs_scenario *sc, const int n, qs_sinusoid_st
     qs_plant_eval(sc, tmp, input, gamma_1, wind_1, k4);
     for (i = 0; i < n; ++i)
         x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-}
-
-static void rk4_step(const qs_scenario *sc, int n, qs_sinusoid_stepper *stepper,
-                     const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
-                     const qs_real input[8])
-{
-    if (n == QS_NSTATE)
-        rk4_step_n(sc, QS_NSTATE, stepper, ws, t, h, x, input);
-    else
-        rk4_step_n(sc, n, stepper, ws, t, h, x, input);
 }
 
 static int input_status(const qs_real *input, int n)

@@ -6,7 +6,10 @@
  * scatter (a tail group included) against their scalar meaning; the paper's plant
  * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
  * and without body drag), state, input, disturbance and wind, against the scalar
- * qs_plant_derivative bit for bit. */
+ * qs_plant_derivative bit for bit; its RK4 step against the classical step written here on the
+ * scalar derivative; the Table 1 stepper (lanes/sinusoids_lane.h) over 3,000 steps (past two
+ * resynchronisations), each lane its own amplitudes, rates, phases and step, against the scalar
+ * qs_sinusoids_rk4. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -14,6 +17,7 @@
 #include "../../src/internal.h"
 #include "../../src/lanes/lane_sincos.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/sinusoids_lane.h"
 #include "../../src/sim/sim_internal.h"
 
 static int same_bits(qs_real a, qs_real b)
@@ -76,6 +80,105 @@ static int check_paper_plant(long *checks)
                     if (failed < 5)
                         printf("FAIL W=%d lane %d: plant derivative %d: %.17g, scalar %.17g\n",
                                QS_W, k, i, (double)qs_lane_get(dxl[i], k), (double)dx[i]);
+                    ++failed;
+                }
+                ++*checks;
+            }
+        }
+    }
+    return failed;
+}
+
+/* the classical RK4 step on the scalar derivative, in sim.c's order of operations */
+static void scalar_rk4(const qs_plant_params *plant, qs_real h, const qs_real u[4],
+                       const qs_real g0[6], const qs_real gh[6], const qs_real g1[6],
+                       const qs_real w[3], qs_real x[12])
+{
+    qs_real k1[12], k2[12], k3[12], k4[12], tmp[12];
+    int i;
+    qs_plant_derivative(plant, x, u, g0, w, k1);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
+    qs_plant_derivative(plant, tmp, u, gh, w, k2);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
+    qs_plant_derivative(plant, tmp, u, gh, w, k3);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
+    qs_plant_derivative(plant, tmp, u, g1, w, k4);
+    for (i = 0; i < 12; ++i)
+        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+/* lanes gathered from per-flight arrays of n qs_reals */
+static void gather_rows(qs_lane *out, const qs_real *rows, int n, int row_length)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        out[i] = qs_lane_gather(rows + i, (size_t)row_length * sizeof(qs_real), QS_W, 0);
+}
+
+static int check_stepper_and_rk4(long *checks)
+{
+    unsigned long rng = 7;
+    qs_sinusoids d[QS_W];
+    qs_sinusoid_stepper scalar[QS_W];
+    qs_plant_params plants[QS_W];
+    qs_real x[QS_W][12], u[QS_W][4], w[QS_W][3], h[QS_W];
+    qs_lane amplitude[6], omega[6], phase[6], sin_half[6], cos_half[6], sin_full[6], cos_full[6];
+    qs_lane sin_now[6], cos_now[6], xl[12], ul[4], wl[3], hl;
+    qs_plant_lanes p;
+    int failed = 0, k, i, step;
+    for (k = 0; k < QS_W; ++k) {
+        for (i = 0; i < 6; ++i) {
+            d[k].amplitude[i] = draw(&rng, 0, 2);
+            d[k].omega[i] = draw(&rng, 0, 50);
+            d[k].phase[i] = draw(&rng, -3, 3);
+        }
+        h[k] = k % 2 ? QS_R(1e-3) : QS_R(2.5e-4);
+        plants[k].m = draw(&rng, QS_R(0.5), 3);
+        plants[k].g = QS_R(9.81);
+        plants[k].d_xy = k % 3 ? draw(&rng, 0, QS_R(0.3)) : 0;
+        plants[k].d_z = k % 3 ? draw(&rng, 0, QS_R(0.3)) : 0;
+        plants[k].cd_area = k % 2 ? draw(&rng, 0, QS_R(0.05)) : 0;
+        plants[k].air_density = QS_R(1.225);
+        for (i = 0; i < 12; ++i)
+            x[k][i] = draw(&rng, QS_R(-0.5), QS_R(0.5));
+        for (i = 0; i < 4; ++i)
+            u[k][i] = i == 0 ? plants[k].m * QS_R(9.81) : draw(&rng, QS_R(-0.1), QS_R(0.1));
+        for (i = 0; i < 3; ++i)
+            w[k][i] = draw(&rng, -3, 3);
+        qs_sinusoid_stepper_init(&scalar[k], &d[k], h[k]);
+    }
+    gather_rows(amplitude, d[0].amplitude, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(omega, d[0].omega, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(phase, d[0].phase, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(xl, x[0], 12, 12);
+    gather_rows(ul, u[0], 4, 4);
+    gather_rows(wl, w[0], 3, 3);
+    hl = qs_lane_gather(h, sizeof h[0], QS_W, 0);
+    qs_plant_lanes_gather(&p, plants, sizeof plants[0], QS_W);
+    qs_lane_sinusoids_rotations(omega, hl, sin_half, cos_half, sin_full, cos_full);
+    qs_lane_sinusoids_sync(omega, phase, 0, hl, sin_now, cos_now);
+    for (step = 0; step < 3000; ++step) {
+        qs_lane g0[6], gh[6], g1[6];
+        qs_lane_sinusoids_rk4(amplitude, sin_now, cos_now, sin_half, cos_half, sin_full, cos_full,
+                              g0, gh, g1);
+        if ((step + 1) % QS_SINUSOID_RESYNC == 0)
+            qs_lane_sinusoids_sync(omega, phase, step + 1, hl, sin_now, cos_now);
+        qs_lane_paper_rk4(&p, hl, ul, g0, gh, g1, wl, wl, wl, xl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_real s0[6], sh[6], s1[6];
+            qs_sinusoids_rk4(&scalar[k], &d[k], s0, sh, s1);
+            scalar_rk4(&plants[k], h[k], u[k], s0, sh, s1, w[k], x[k]);
+            for (i = 0; i < 6; ++i) {
+                failed += !same_bits(qs_lane_get(g0[i], k), s0[i])
+                          + !same_bits(qs_lane_get(gh[i], k), sh[i])
+                          + !same_bits(qs_lane_get(g1[i], k), s1[i]);
+                *checks += 3;
+            }
+            for (i = 0; i < 12; ++i) {
+                if (!same_bits(qs_lane_get(xl[i], k), x[k][i])) {
+                    if (failed < 5)
+                        printf("FAIL W=%d lane %d step %d: RK4 state %d: %.17g, scalar %.17g\n",
+                               QS_W, k, step, i, (double)qs_lane_get(xl[i], k), (double)x[k][i]);
                     ++failed;
                 }
                 ++*checks;
@@ -162,5 +265,5 @@ int LANE_CHECK(long *checks)
             }
         }
     }
-    return failed + check_paper_plant(checks);
+    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks);
 }
