@@ -1,0 +1,16 @@
+#!/bin/sh
+# bench_lanes: compile plant_level.c once per ISA level and run main.c (x86-64, GCC or Clang).
+#   sh benchmarks/lanes/run.sh
+set -e
+here=$(dirname "$0")
+root="$here/../.."
+out=${TMPDIR:-/tmp}/quadsmc-bench-lanes
+mkdir -p "$out"
+flags="-std=gnu99 -O2 -fno-math-errno -ffp-contract=off -I$root/native/include"
+cc $flags -DQS_W=1 -DLEVEL=plant_scalar -c -o "$out/scalar.o" "$here/plant_level.c"
+cc $flags -DQS_W=2 -DLEVEL=plant_sse2 -c -o "$out/sse2.o" "$here/plant_level.c"
+cc $flags -DQS_W=4 -march=x86-64-v3 -DLEVEL=plant_avx2 -c -o "$out/avx2.o" "$here/plant_level.c"
+cc $flags -DQS_W=8 -march=x86-64-v4 -DLEVEL=plant_avx512 -c -o "$out/avx512.o" "$here/plant_level.c"
+cc $flags -o "$out/bench_lanes" "$here/main.c" "$out"/scalar.o "$out"/sse2.o "$out"/avx2.o \
+    "$out"/avx512.o $(ls "$root"/native/src/flight/elementary.c) -lm
+"$out/bench_lanes"
