@@ -41,10 +41,12 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
         va[i] = state[QS_X_DOT + i] - wind[i];
         along += b3[i] * va[i];
     }
-    quadratic = qs_lane_select(p->cd_area != 0,
-                               QS_R(0.5) * p->air_density * p->cd_area
-                               * qs_lane_sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]),
-                               qs_lane_splat(0));
+    quadratic = qs_lane_splat(0);
+    if (qs_lane_any(p->cd_area != 0))   /* a square root only where some flight has body drag */
+        quadratic = qs_lane_select(p->cd_area != 0,
+                                   QS_R(0.5) * p->air_density * p->cd_area
+                                   * qs_lane_sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]),
+                                   quadratic);
     linear = (p->d_xy + quadratic) * inv_m;
     axial = (p->d_z - p->d_xy) * along * inv_m;
     for (i = 0; i < 3; ++i)
