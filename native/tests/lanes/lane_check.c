@@ -1,0 +1,269 @@
+/* lane_check.c - the lane type (src/lanes/lane.h) and the lane sine and cosine at one width,
+ * compiled once per ISA level by native/Makefile (QS_W and -march given there, LANE_CHECK naming
+ * the entry point) and run by main.c where the processor has the level: every lane of
+ * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
+ * elementary.c), whichever arguments its neighbours hold; select, sqrt, abs, any, gather and
+ * scatter (a tail group included) against their scalar meaning; the paper's plant
+ * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
+ * and without body drag), state, input, disturbance and wind, against the scalar
+ * qs_plant_derivative bit for bit; its RK4 step against the classical step written here on the
+ * scalar derivative; the Table 1 stepper (lanes/sinusoids_lane.h) over 3,000 steps (past two
+ * resynchronisations), each lane its own amplitudes, rates, phases and step, against the scalar
+ * qs_sinusoids_rk4. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "../../src/internal.h"
+#include "../../src/lanes/lane_sincos.h"
+#include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/sinusoids_lane.h"
+#include "../../src/sim/sim_internal.h"
+
+static int same_bits(qs_real a, qs_real b)
+{
+    return memcmp(&a, &b, sizeof a) == 0 || (a != a && b != b);
+}
+
+typedef struct {
+    qs_real a, b;
+    int tag;
+} record;   /* a struct with a per-lane field, for gather and scatter */
+
+/* a 64-bit LCG (Knuth's MMIX constants) mapped to [lo, hi) */
+static qs_real draw(unsigned long *state, qs_real lo, qs_real hi)
+{
+    *state = *state * 6364136223846793005UL + 1442695040888963407UL;
+    return lo + (hi - lo) * (qs_real)(*state >> 11) * QS_R(1.1102230246251565e-16);
+}
+
+static int check_paper_plant(long *checks)
+{
+    unsigned long rng = 99;
+    int failed = 0, trial, k, i;
+    for (trial = 0; trial < 20000; ++trial) {
+        qs_plant_params plants[QS_W];
+        qs_real x[QS_W][12], u[QS_W][4], d[QS_W][6], w[QS_W][3], dx[12];
+        qs_plant_lanes p;
+        qs_lane xl[12], ul[4], dl[6], wl[3], dxl[12];
+        for (k = 0; k < QS_W; ++k) {
+            const int kind = (trial + k) % 4;   /* no drag, rotor drag, + body drag, body alone */
+            plants[k].m = draw(&rng, QS_R(0.5), 3);
+            plants[k].g = draw(&rng, QS_R(9.7), QS_R(9.9));
+            plants[k].d_xy = kind == 1 || kind == 2 ? draw(&rng, 0, QS_R(0.5)) : 0;
+            plants[k].d_z = kind == 1 || kind == 2 ? draw(&rng, 0, QS_R(0.5)) : 0;
+            plants[k].cd_area = kind >= 2 ? draw(&rng, 0, QS_R(0.1)) : 0;
+            plants[k].air_density = draw(&rng, 1, QS_R(1.3));
+            for (i = 0; i < 12; ++i)
+                x[k][i] = draw(&rng, -3, 3);
+            for (i = 0; i < 4; ++i)
+                u[k][i] = draw(&rng, -2, 20);
+            for (i = 0; i < 6; ++i)
+                d[k][i] = draw(&rng, -1, 1);
+            for (i = 0; i < 3; ++i)
+                w[k][i] = draw(&rng, -8, 8);
+        }
+        qs_plant_lanes_gather(&p, plants, sizeof plants[0], QS_W);
+        for (i = 0; i < 12; ++i)
+            xl[i] = qs_lane_gather(&x[0][i], sizeof x[0], QS_W, 0);
+        for (i = 0; i < 4; ++i)
+            ul[i] = qs_lane_gather(&u[0][i], sizeof u[0], QS_W, 0);
+        for (i = 0; i < 6; ++i)
+            dl[i] = qs_lane_gather(&d[0][i], sizeof d[0], QS_W, 0);
+        for (i = 0; i < 3; ++i)
+            wl[i] = qs_lane_gather(&w[0][i], sizeof w[0], QS_W, 0);
+        qs_lane_paper_derivative(&p, xl, ul, dl, wl, dxl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_plant_derivative(&plants[k], x[k], u[k], d[k], w[k], dx);
+            for (i = 0; i < 12; ++i) {
+                if (!same_bits(qs_lane_get(dxl[i], k), dx[i])) {
+                    if (failed < 5)
+                        printf("FAIL W=%d lane %d: plant derivative %d: %.17g, scalar %.17g\n",
+                               QS_W, k, i, (double)qs_lane_get(dxl[i], k), (double)dx[i]);
+                    ++failed;
+                }
+                ++*checks;
+            }
+        }
+    }
+    return failed;
+}
+
+/* the classical RK4 step on the scalar derivative, in sim.c's order of operations */
+static void scalar_rk4(const qs_plant_params *plant, qs_real h, const qs_real u[4],
+                       const qs_real g0[6], const qs_real gh[6], const qs_real g1[6],
+                       const qs_real w[3], qs_real x[12])
+{
+    qs_real k1[12], k2[12], k3[12], k4[12], tmp[12];
+    int i;
+    qs_plant_derivative(plant, x, u, g0, w, k1);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
+    qs_plant_derivative(plant, tmp, u, gh, w, k2);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
+    qs_plant_derivative(plant, tmp, u, gh, w, k3);
+    for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
+    qs_plant_derivative(plant, tmp, u, g1, w, k4);
+    for (i = 0; i < 12; ++i)
+        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+/* lanes gathered from per-flight arrays of n qs_reals */
+static void gather_rows(qs_lane *out, const qs_real *rows, int n, int row_length)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        out[i] = qs_lane_gather(rows + i, (size_t)row_length * sizeof(qs_real), QS_W, 0);
+}
+
+static int check_stepper_and_rk4(long *checks)
+{
+    unsigned long rng = 7;
+    qs_sinusoids d[QS_W];
+    qs_sinusoid_stepper scalar[QS_W];
+    qs_plant_params plants[QS_W];
+    qs_real x[QS_W][12], u[QS_W][4], w[QS_W][3], h[QS_W];
+    qs_lane amplitude[6], omega[6], phase[6], sin_half[6], cos_half[6], sin_full[6], cos_full[6];
+    qs_lane sin_now[6], cos_now[6], xl[12], ul[4], wl[3], hl;
+    qs_plant_lanes p;
+    int failed = 0, k, i, step;
+    for (k = 0; k < QS_W; ++k) {
+        for (i = 0; i < 6; ++i) {
+            d[k].amplitude[i] = draw(&rng, 0, 2);
+            d[k].omega[i] = draw(&rng, 0, 50);
+            d[k].phase[i] = draw(&rng, -3, 3);
+        }
+        h[k] = k % 2 ? QS_R(1e-3) : QS_R(2.5e-4);
+        plants[k].m = draw(&rng, QS_R(0.5), 3);
+        plants[k].g = QS_R(9.81);
+        plants[k].d_xy = k % 3 ? draw(&rng, 0, QS_R(0.3)) : 0;
+        plants[k].d_z = k % 3 ? draw(&rng, 0, QS_R(0.3)) : 0;
+        plants[k].cd_area = k % 2 ? draw(&rng, 0, QS_R(0.05)) : 0;
+        plants[k].air_density = QS_R(1.225);
+        for (i = 0; i < 12; ++i)
+            x[k][i] = draw(&rng, QS_R(-0.5), QS_R(0.5));
+        for (i = 0; i < 4; ++i)
+            u[k][i] = i == 0 ? plants[k].m * QS_R(9.81) : draw(&rng, QS_R(-0.1), QS_R(0.1));
+        for (i = 0; i < 3; ++i)
+            w[k][i] = draw(&rng, -3, 3);
+        qs_sinusoid_stepper_init(&scalar[k], &d[k], h[k]);
+    }
+    gather_rows(amplitude, d[0].amplitude, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(omega, d[0].omega, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(phase, d[0].phase, 6, sizeof d[0] / sizeof(qs_real));
+    gather_rows(xl, x[0], 12, 12);
+    gather_rows(ul, u[0], 4, 4);
+    gather_rows(wl, w[0], 3, 3);
+    hl = qs_lane_gather(h, sizeof h[0], QS_W, 0);
+    qs_plant_lanes_gather(&p, plants, sizeof plants[0], QS_W);
+    qs_lane_sinusoids_rotations(omega, hl, sin_half, cos_half, sin_full, cos_full);
+    qs_lane_sinusoids_sync(omega, phase, 0, hl, sin_now, cos_now);
+    for (step = 0; step < 3000; ++step) {
+        qs_lane g0[6], gh[6], g1[6];
+        qs_lane_sinusoids_rk4(amplitude, sin_now, cos_now, sin_half, cos_half, sin_full, cos_full,
+                              g0, gh, g1);
+        if ((step + 1) % QS_SINUSOID_RESYNC == 0)
+            qs_lane_sinusoids_sync(omega, phase, step + 1, hl, sin_now, cos_now);
+        qs_lane_paper_rk4(&p, hl, ul, g0, gh, g1, wl, wl, wl, xl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_real s0[6], sh[6], s1[6];
+            qs_sinusoids_rk4(&scalar[k], &d[k], s0, sh, s1);
+            scalar_rk4(&plants[k], h[k], u[k], s0, sh, s1, w[k], x[k]);
+            for (i = 0; i < 6; ++i) {
+                failed += !same_bits(qs_lane_get(g0[i], k), s0[i])
+                          + !same_bits(qs_lane_get(gh[i], k), sh[i])
+                          + !same_bits(qs_lane_get(g1[i], k), s1[i]);
+                *checks += 3;
+            }
+            for (i = 0; i < 12; ++i) {
+                if (!same_bits(qs_lane_get(xl[i], k), x[k][i])) {
+                    if (failed < 5)
+                        printf("FAIL W=%d lane %d step %d: RK4 state %d: %.17g, scalar %.17g\n",
+                               QS_W, k, step, i, (double)qs_lane_get(xl[i], k), (double)x[k][i]);
+                    ++failed;
+                }
+                ++*checks;
+            }
+        }
+    }
+    return failed;
+}
+
+int LANE_CHECK(long *checks)
+{
+    enum { N = 200000 };
+    int failed = 0;
+    long i;
+    *checks = 0;
+    for (i = 0; i < N; ++i) {
+        qs_lane x, s, c;
+        int k;
+        for (k = 0; k < QS_W; ++k) {   /* lanes hold unrelated arguments: neighbours' */
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            const qs_real scale = k % 3 == 0 ? QS_R(1e-5) : (k % 3 == 1 ? QS_R(0.7853981633974483)
+                                                              : QS_R(671.08864));
+            qs_lane_set(&x, k, (qs_real)(j - N / 2) * scale);
+        }
+        if (i == 0)
+            qs_lane_set(&x, 0, QS_R(-0.0));
+        if (i == 1)
+            qs_lane_set(&x, QS_W - 1, (qs_real)NAN);
+        if (i == 2)
+            qs_lane_set(&x, QS_W / 2, QS_R(3e8));
+        qs_lane_sincos(x, &s, &c);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(s, k), qs_sin(xk)) || !same_bits(qs_lane_get(c, k), qs_cos(xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: sincos(%.17g) = %.17g, %.17g; scalar %.17g, %.17g\n",
+                           QS_W, k, (double)xk, (double)qs_lane_get(s, k), (double)qs_lane_get(c, k),
+                           (double)qs_sin(xk), (double)qs_cos(xk));
+                ++failed;
+            }
+            *checks += 2;
+        }
+    }
+    {   /* select, sqrt, abs, any */
+        qs_lane a, b, r, q;
+        qs_lane_mask m;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            qs_lane_set(&a, k, (qs_real)k - QS_R(1.5));
+            qs_lane_set(&b, k, QS_R(10.0) + (qs_real)k);
+        }
+        m = a > 0;
+        r = qs_lane_select(m, a, b);
+        q = qs_lane_sqrt(qs_lane_abs(a) * QS_R(3.3));
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real ak = (qs_real)k - QS_R(1.5);
+            failed += qs_lane_get(r, k) != (ak > 0 ? ak : QS_R(10.0) + (qs_real)k);
+            failed += !same_bits(qs_lane_get(q, k), QS_SQRT(QS_FABS(ak) * QS_R(3.3)));
+            *checks += 2;
+        }
+        failed += qs_lane_any(m) != (QS_W > 2);       /* lanes 2.. are positive */
+        failed += qs_lane_any(a > QS_R(100.0)) != 0;
+        *checks += 2;
+    }
+    {   /* gather and scatter of a field, a full group and a tail of QS_W - 1 */
+        record rec[QS_W];
+        qs_lane v;
+        int k, count;
+        for (count = QS_W; count >= QS_W - 1 && count >= 1; --count) {
+            for (k = 0; k < QS_W; ++k) {
+                rec[k].a = (qs_real)(k + 1);
+                rec[k].b = -1;
+                rec[k].tag = k;
+            }
+            v = qs_lane_gather(&rec[0].a, sizeof rec[0], count, QS_R(42.0));
+            for (k = 0; k < QS_W; ++k) {
+                failed += qs_lane_get(v, k) != (k < count ? (qs_real)(k + 1) : QS_R(42.0));
+                ++*checks;
+            }
+            qs_lane_scatter(v * 2, &rec[0].b, sizeof rec[0], count);
+            for (k = 0; k < QS_W; ++k) {
+                failed += rec[k].b != (k < count ? (qs_real)(2 * (k + 1)) : -1) || rec[k].tag != k;
+                ++*checks;
+            }
+        }
+    }
+    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks);
+}
