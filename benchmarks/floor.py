@@ -14,9 +14,11 @@ What it does, and the assumptions (each also printed):
       so record writing is not counted. Counted as flops: +, -, *, / and sqrt of doubles. Not
       counted: negation and fabs (sign-bit operations), comparisons, int-to-double conversions,
       loads/stores/copies, and the integer `i % substeps` (an integer division per step, noted).
-      Transcendental calls are counted as the compiled code makes them: where the source calls
-      sin and cos of the same angle (plant.c: rotor_axis, ftsmc.c), GCC makes one sincos, which
-      is what callgrind sees; the script checks the table against callgrind's call counts, and
+      Transcendental calls are counted as the compiled code makes them: sin and cos of the same
+      angle are one call of the core's own qs_sincos (native/src/lanes/lane_sincos.h, issue 10;
+      before it, GCC merged libm's sin and cos into one sincos), which is what callgrind sees
+      where it is a call (the controller's two); the plant's eight are inlined from
+      lanes/paper_plant_lane.h, so callgrind counts them in the plant's own instructions; the script checks the table against callgrind's call counts, and
       warns when a source file has changed since the table was counted (COUNTED_FROM).
   (b) callgrind (valgrind): instructions executed inside qs_simulate for a 10 s and a 30 s flight
       in one Python process, differenced, divided by the 20,000 extra steps: the per-step cost
@@ -24,7 +26,8 @@ What it does, and the assumptions (each also printed):
   (c) this processor: model and flags from /proc/cpuinfo; the core clock measured by a chain of
       dependent integer adds (1 cycle each on every x86-64 core since the P6, so adds/second is
       cycles/second under whatever turbo the VM gets); the scalar double add/mul/FMA/div rates
-      and the glibc libm costs measured by a C microbenchmark compiled here with cc, on arguments
+      and the glibc libm costs measured by a C microbenchmark compiled here with cc (sincos: the
+      core's own qs_sincos, compiled in from native/src/flight/elementary.c), on arguments
       like the run's (sin/cos/sincos/tan of angles within 0.3 rad, as the attitude angles and the
       wind heading 0; also sin of omega t up to 1350 rad, as the disturbances took before they
       went to a recurrence; pow of |s|^1.5 and |s|^0.5 and atan). Throughput = independent calls
@@ -236,6 +239,14 @@ MICROBENCH_C = r"""
 static double a_sin[N], a_angle[N], a_atan[N], a_pow[N];  /* a_angle[0] = 0 */
 static volatile double sink;
 
+void qs_sincos(double x, double *s, double *c);   /* the core's (native/src/flight/elementary.c) */
+static double own_sincos(double x)
+{
+    double s, c;
+    qs_sincos(x, &s, &c);
+    return s + c;
+}
+
 static double now(void)
 {
     struct timespec ts;
@@ -364,7 +375,7 @@ int main(int argc, char **argv)
     scalar_rates();
     BENCH("sin", a_angle, sin(x));
     BENCH("sin_large", a_sin, sin(x));
-    BENCH("sincos", a_angle, sin(x) + cos(x));
+    BENCH("sincos", a_angle, own_sincos(x));
     BENCH("cos", a_angle, cos(x));
     BENCH("tan", a_angle, tan(x));
     BENCH("atan", a_atan, atan(x));
@@ -389,7 +400,10 @@ def microbench(workdir: str) -> dict:
         f.write(MICROBENCH_C)
     # -O2 -std=c99 as the core is built (src/quadsmc/_build.py); no vectorisation, so the
     # independent chains stay scalar.
-    cmd = [cc, "-O2", "-std=c99", "-fno-tree-vectorize", "-o", exe, src, "-lm"]
+    native = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "native")
+    cmd = [cc, "-O2", "-std=c99", "-fno-tree-vectorize", "-ffp-contract=off",
+           "-I" + os.path.join(native, "include"), "-o", exe, src,
+           os.path.join(native, "src", "flight", "elementary.c"), "-lm"]
     build = subprocess.run(cmd, capture_output=True, text=True)
     if build.returncode:
         return {"error": "cc failed: " + build.stderr[-500:]}
@@ -529,9 +543,15 @@ def parse_callgrind(path: str):
     return exclusive, calls, inclusive, fn_object
 
 
+OWN_TRIG = {"qs_sincos": "sincos", "qs_sin": "sin", "qs_cos": "cos"}   # the core's own (issue 10)
+
+
 def libm_family(fn: str):
-    """'__sin_fma' -> 'sin', 'pow@@GLIBC_2.29' -> 'pow', '__ieee754_pow_fma' -> None (internal)."""
+    """'__sin_fma' -> 'sin', 'pow@@GLIBC_2.29' -> 'pow', '__ieee754_pow_fma' -> None (internal);
+    the core's own qs_sincos, qs_sin and qs_cos count as sincos, sin and cos."""
     base = fn.split("@")[0]
+    if base in OWN_TRIG:
+        return OWN_TRIG[base]
     if base.startswith("__ieee754_"):
         return None
     base = re.sub(r"^_+", "", base)
