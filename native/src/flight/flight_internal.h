@@ -5,6 +5,19 @@
 
 #include "../internal.h"
 
+/* The diagnostics of a controller on a desired rotation R_des (pid, sta): the desired pitch and
+ * roll as the paper's angles, every other entry zero for the caller to fill. */
+static inline void qs_diag_desired_attitude(const qs_real R_des[9], qs_real diag[12])
+{
+    qs_real euler_des[3];
+    int i;
+    for (i = 0; i < 12; ++i)
+        diag[i] = 0;
+    qs_euler_from_rotation(R_des, euler_des);
+    diag[QS_DIAG_THETA_D] = euler_des[0];
+    diag[QS_DIAG_PHI_D] = euler_des[1];
+}
+
 /* eq. (2) from the cosines of the attitude: u = m (g + r) / (cos(theta) cos(phi)). */
 static inline qs_real qs_thrust_from_cosines(const qs_vehicle_model *model, qs_real r,
                                              qs_real cos_theta, qs_real cos_phi)

@@ -161,12 +161,6 @@ void qs_pid_update(const qs_pid_params *p, const qs_vehicle_model *model, const 
     out->thrust = thrust;
     qs_pid_rate_control(p, model, memory, first, dt, rate_sp, m->body_rate, out->torque);
 
-    if (diag) {
-        qs_real euler_d[3];
-        for (i = 0; i < 12; ++i)
-            diag[i] = 0;
-        qs_euler_from_rotation(R_d, euler_d);
-        diag[QS_DIAG_THETA_D] = euler_d[0];
-        diag[QS_DIAG_PHI_D] = euler_d[1];
-    }
+    if (diag)
+        qs_diag_desired_attitude(R_d, diag);
 }

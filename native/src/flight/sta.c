@@ -58,17 +58,12 @@ void qs_sta_update(const qs_sta_params *p, const qs_vehicle_model *model, qs_rea
     qs_euler_moment(model->inertia, w, alpha, out->torque);
 
     if (diag) {
-        qs_real euler_des[3];
-        for (i = 0; i < 12; ++i)
-            diag[i] = 0;
-        qs_euler_from_rotation(R_des, euler_des);
+        qs_diag_desired_attitude(R_des, diag);
         diag[QS_DIAG_S_X] = s_p[0];
         diag[QS_DIAG_S_Y] = s_p[1];
         diag[QS_DIAG_S_PSI] = s_R[2];
         diag[QS_DIAG_E_X] = m->position[0] - sp->position[0];
         diag[QS_DIAG_E_Y] = m->position[1] - sp->position[1];
-        diag[QS_DIAG_THETA_D] = euler_des[0];
-        diag[QS_DIAG_PHI_D] = euler_des[1];
         diag[QS_DIAG_R] = a_des[2];
     }
 }
