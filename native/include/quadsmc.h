@@ -285,11 +285,34 @@ int qs_simulate_ticks(const qs_scenario *scenario, qs_record *records, size_t ca
                       qs_run_summary *summary);
 
 /* --- batches: N runs on a pool of threads (batch.c) --- */
-/* cancel may be NULL; once *cancel != 0 no further run starts. Returns the count of runs with a
- * configuration or capacity error, -1 when threads could not start, -2 when cancelled. */
+/* The flights the lane kernels cover fly side by side at the best ISA level (qs_batch_run_isa
+ * below). cancel may be NULL; once *cancel != 0 no further run starts. Returns the count of runs
+ * with a configuration or capacity error, -1 when threads could not start, -2 when cancelled. */
 int qs_batch_run(const qs_scenario *scenarios, size_t n, int threads, qs_record *records,
                  size_t records_per_run, size_t record_every, qs_run_summary *summaries,
                  const volatile int *cancel);
+
+/* --- ISA levels of the lane kernels (isa.c, docs/lanes.md) --- */
+enum {
+    QS_ISA_BEST = -1,     /* the best level this processor runs */
+    QS_ISA_SCALAR = 0,    /* one lane, every build */
+    QS_ISA_SSE2 = 1,      /* 2 lanes (x86-64 baseline) */
+    QS_ISA_AVX2 = 2,      /* 4 lanes (x86-64-v3) */
+    QS_ISA_AVX512 = 3,    /* 8 lanes (x86-64-v4) */
+    QS_ISA_LEVELS = 4
+};
+/* bit (1 << level) set for each level this library has and this processor runs */
+int qs_isa_available(void);
+int qs_isa_best(void);
+/* lanes of a level (1, 2, 4, 8), 0 for no level */
+int qs_isa_lane_width(int level);
+
+/* qs_batch_run at an ISA level (QS_ISA_BEST: the best available): the flights the lane kernels
+ * cover fly in groups of that level's width, the rest one by one; *in_lanes (may be NULL) gets
+ * how many flew in lanes. Returns as qs_batch_run, or -3 when the level is not available. */
+int qs_batch_run_isa(const qs_scenario *scenarios, size_t n, int threads, int level,
+                     qs_record *records, size_t records_per_run, size_t record_every,
+                     qs_run_summary *summaries, const volatile int *cancel, size_t *in_lanes);
 
 /* CFFI-END */
 

@@ -94,6 +94,13 @@ static inline int qs_lane_any(qs_lane_mask mask)
     return mask != 0;
 }
 
+/* 1 if lane `lane` of the mask is set */
+static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
+{
+    (void)lane;
+    return mask != 0;
+}
+
 #else /* QS_W > 1: GCC vector extensions */
 
 #if !defined(__GNUC__)
@@ -168,6 +175,11 @@ static inline int qs_lane_any(qs_lane_mask mask)
     for (i = 0; i < QS_W; ++i)
         any |= mask[i] != 0;
     return any;
+}
+
+static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
+{
+    return mask[lane] != 0;
 }
 
 #endif /* QS_W */

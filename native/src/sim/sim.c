@@ -9,23 +9,23 @@ static int is_finite(qs_real v)
     return v - v == 0;
 }
 
-static long control_ticks(const qs_sim_config *sim)
+long qs_sim_control_ticks(const qs_sim_config *sim)
 {
     return (long)(sim->duration * sim->control_rate_hz + QS_R(0.5));
 }
 
-static int config_valid(const qs_sim_config *sim)
+int qs_sim_config_valid(const qs_sim_config *sim)
 {
     return is_finite(sim->duration) && sim->duration > 0 && is_finite(sim->control_rate_hz)
-           && sim->control_rate_hz > 0 && sim->substeps >= 1 && control_ticks(sim) >= 1;
+           && sim->control_rate_hz > 0 && sim->substeps >= 1 && qs_sim_control_ticks(sim) >= 1;
 }
 
 size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
 {
     size_t steps;
-    if (!config_valid(sim) || record_every == 0)
+    if (!qs_sim_config_valid(sim) || record_every == 0)
         return 0;
-    steps = (size_t)control_ticks(sim) * (size_t)sim->substeps;
+    steps = (size_t)qs_sim_control_ticks(sim) * (size_t)sim->substeps;
     return steps / record_every + 1;
 }
 
@@ -81,7 +81,7 @@ static int input_status(const qs_real *input, int n)
     return QS_OK;
 }
 
-static void metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setpoint *sp)
+void qs_sim_metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setpoint *sp)
 {
     const qs_real *x0 = sc->sim.state0;
     const qs_real hover = sc->plant_model == QS_PLANT_RIGID_BODY
@@ -97,7 +97,7 @@ static void metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setp
     qs_tracking_metrics_init(&m->tracking);
 }
 
-static void metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
+void qs_sim_metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
                            const qs_setpoint *sp, const qs_real in[4])
 {
     const qs_real e[3] = {x[QS_X] - sp->position[0], x[QS_Y] - sp->position[1],
@@ -113,7 +113,7 @@ static void metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
     qs_control_metrics_update(&m->tau_psi, t, in[QS_TAU_PSI]);
 }
 
-static void metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
+void qs_sim_metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
 {
     qs_axis_metrics_finish(&m->x, &out->x);
     qs_axis_metrics_finish(&m->y, &out->y);
@@ -126,16 +126,8 @@ static void metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
     qs_tracking_metrics_finish(&m->tracking, &m->x, &m->y, &m->z, &out->tracking);
 }
 
-/* What the loop holds between control ticks besides the plant input. */
-typedef struct {
-    qs_real input[4];      /* the command in the paper's units (recorded, metrics) */
-    qs_real moment[3];     /* rigid body: the body moment commanded */
-    qs_real diag[12];
-    int saturated;
-} held_command;
-
-static void write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const qs_real *x,
-                         const qs_real paper[12], const held_command *held,
+void qs_sim_write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const qs_real *x,
+                         const qs_real paper[12], const qs_held_command *held,
                          const qs_setpoint *sp, const qs_real wind[3])
 {
     int i;
@@ -162,7 +154,7 @@ static void write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const
 
 /* Whether a record is written before the next control tick (steps i .. i + substeps - 1),
  * so that the controller's diagnostics of the tick at step i are wanted. */
-static int records_until_tick(const qs_record *records, size_t record_every, size_t i,
+int qs_sim_records_until_tick(const qs_record *records, size_t record_every, size_t i,
                               size_t substeps)
 {
     size_t next;
@@ -175,7 +167,7 @@ static int records_until_tick(const qs_record *records, size_t record_every, siz
 /* The tick log's entry of one control tick: what the controller was given and what it returned. */
 static void log_tick(qs_tick_record *tick, const qs_scenario *sc, qs_real t, qs_real dt,
                      const qs_measurement *seen, const qs_setpoint *sp, const qs_command *command,
-                     const held_command *held, const qs_real plant_input[8], int status)
+                     const qs_held_command *held, const qs_real plant_input[8], int status)
 {
     const int rotors = sc->plant_model == QS_PLANT_RIGID_BODY ? sc->vehicle.rotors.n_rotors : 0;
     int i;
@@ -193,10 +185,10 @@ static void log_tick(qs_tick_record *tick, const qs_scenario *sc, qs_real t, qs_
 
 /* One control tick: measure, update the controller, turn its command into the plant input, and
  * log it when tick is not NULL. Returns the status. */
-static int control_tick(const qs_scenario *sc, qs_controller_memory *memory,
+int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
                         qs_sensor_state *sensor, qs_real t, qs_real dt, const qs_real *x,
                         const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
-                        qs_real plant_input[8], held_command *held, qs_tick_record *tick)
+                        qs_real plant_input[8], qs_held_command *held, qs_tick_record *tick)
 {
     const qs_controller_params *ctl = &sc->controller;
     const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
@@ -251,9 +243,17 @@ static int control_tick(const qs_scenario *sc, qs_controller_memory *memory,
     return status;
 }
 
+/* Plant steps between turbulence updates (at least 1). */
+size_t qs_sim_wind_every(const qs_scenario *sc, qs_real h)
+{
+    const size_t every = sc->wind.update_hz > 0
+                         ? (size_t)(1 / (h * sc->wind.update_hz) + QS_R(0.5)) : 1;
+    return every < 1 ? 1 : every;
+}
+
 size_t qs_tick_count(const qs_sim_config *sim)
 {
-    return config_valid(sim) ? (size_t)control_ticks(sim) + 1 : 0;
+    return qs_sim_config_valid(sim) ? (size_t)qs_sim_control_ticks(sim) + 1 : 0;
 }
 
 /* Runs one scenario. records may be NULL (metrics only); otherwise it must hold
@@ -278,7 +278,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     qs_sinusoid_stepper stepper;
     qs_sensor_state sensor;
     qs_setpoint sp;
-    held_command held;
+    qs_held_command held;
     qs_real x[QS_PLANT_MAX_STATE], paper_buffer[12], plant_input[8], w_now[3];
     const qs_real *paper;
     qs_real h, control_dt;
@@ -289,7 +289,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     summary->fail_time = 0;
     for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
     for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
-    if (!config_valid(sim) || !qs_plant_valid(sc)) {
+    if (!qs_sim_config_valid(sim) || !qs_plant_valid(sc)) {
         summary->status = QS_ERROR_CONFIG;
         return QS_ERROR_CONFIG;
     }
@@ -301,7 +301,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     n = qs_plant_state_size(sc);
     control_dt = 1 / sim->control_rate_hz;
     h = control_dt / (qs_real)sim->substeps;
-    steps = (size_t)control_ticks(sim) * (size_t)sim->substeps;
+    steps = (size_t)qs_sim_control_ticks(sim) * (size_t)sim->substeps;
     qs_plant_initial_state(sc, x);
     for (j = 0; j < 8; ++j)   /* the rotors' command before the first tick: their speeds */
         plant_input[j] = rigid && j < sc->vehicle.rotors.n_rotors ? x[QS_RB_ROTOR + j] : 0;
@@ -311,11 +311,9 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     held.saturated = 0;
     qs_controller_reset(&memory);
     qs_reference_eval(&sc->reference, 0, &sp);
-    metrics_init(&metrics, sc, &sp);
+    qs_sim_metrics_init(&metrics, sc, &sp);
     qs_wind_init(&wind, &sc->wind, sc->seed, qs_plant_velocity(sc, x));
-    wind_every = sc->wind.update_hz > 0 ? (size_t)(1 / (h * sc->wind.update_hz) + QS_R(0.5)) : 1;
-    if (wind_every < 1)
-        wind_every = 1;
+    wind_every = qs_sim_wind_every(sc, h);
     qs_sinusoid_stepper_init(&stepper, &sc->disturbance, h);
     qs_sensor_init(&sensor, &sc->noise, sc->seed);
 
@@ -329,8 +327,8 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
         if (status == QS_OK)
             status = drift;
         if (status == QS_OK && i % (size_t)sim->substeps == 0) {
-            status = control_tick(sc, &memory, &sensor, t, control_dt, x, &sp, &wind,
-                                  records_until_tick(records, record_every, i,
+            status = qs_sim_control_tick(sc, &memory, &sensor, t, control_dt, x, &sp, &wind,
+                                  qs_sim_records_until_tick(records, record_every, i,
                                                      (size_t)sim->substeps),
                                   plant_input, &held,
                                   ticks ? &ticks[i / (size_t)sim->substeps] : NULL);
@@ -339,7 +337,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
         }
         if (records && n_records < capacity && (i % record_every == 0 || status != QS_OK)) {
             qs_wind_eval(&wind, &sc->wind, t, w_now);
-            write_record(&records[n_records++], sc, t, x, paper, &held, &sp, w_now);
+            qs_sim_write_record(&records[n_records++], sc, t, x, paper, &held, &sp, w_now);
         }
         if (status != QS_OK) {
             summary->fail_time = t;
@@ -348,7 +346,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
                 summary->fail_rotor_speed[j] = x[QS_RB_ROTOR + j];
             break;
         }
-        metrics_update(&metrics, t, paper, &sp, held.input);
+        qs_sim_metrics_update(&metrics, t, paper, &sp, held.input);
         if (i == steps)
             break;
         rk4_step(sc, n, &stepper, &wind, t, h, x, plant_input);
@@ -357,7 +355,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
             qs_wind_step(&wind, &sc->wind, qs_plant_velocity(sc, x), (qs_real)wind_every * h);
         summary->n_steps += 1;
     }
-    metrics_finish(&metrics, &summary->metrics);
+    qs_sim_metrics_finish(&metrics, &summary->metrics);
     summary->n_records = n_records;
     summary->status = status;
     return status;

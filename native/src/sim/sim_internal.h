@@ -119,4 +119,31 @@ void qs_sensor_init(qs_sensor_state *s, const qs_noise_params *p, uint64_t seed)
 void qs_sensor_measure(qs_sensor_state *s, const qs_noise_params *p, int plant_model,
                        int with_rotation, const qs_measurement *truth, qs_measurement *out);
 
+/* What the loop holds between control ticks besides the plant input. */
+typedef struct {
+    qs_real input[4];      /* the command in the paper's units (recorded, metrics) */
+    qs_real moment[3];     /* rigid body: the body moment commanded */
+    qs_real diag[12];
+    int saturated;
+} qs_held_command;
+
+/* The loop's pieces (sim.c), shared with the lane kernels (lanes/fly_lanes.h), which fly each
+ * flight through the same functions where they do not run a step over lanes. */
+long qs_sim_control_ticks(const qs_sim_config *sim);
+int qs_sim_config_valid(const qs_sim_config *sim);
+size_t qs_sim_wind_every(const qs_scenario *sc, qs_real h);
+void qs_sim_metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setpoint *sp);
+void qs_sim_metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
+                           const qs_setpoint *sp, const qs_real in[4]);
+void qs_sim_metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out);
+void qs_sim_write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const qs_real *x,
+                         const qs_real paper[12], const qs_held_command *held,
+                         const qs_setpoint *sp, const qs_real wind[3]);
+int qs_sim_records_until_tick(const qs_record *records, size_t record_every, size_t i,
+                              size_t substeps);
+int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
+                        qs_sensor_state *sensor, qs_real t, qs_real dt, const qs_real *x,
+                        const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
+                        qs_real plant_input[8], qs_held_command *held, qs_tick_record *tick);
+
 #endif /* QUADSMC_SIM_INTERNAL_H */

@@ -1,0 +1,254 @@
+/* fly_lanes.h - the batch kernel: up to QS_W flights of the paper's plant flown side by side, one
+ * per lane (docs/lanes.md). Included once per ISA level by sim/lanes_<level>.c with QS_W and
+ * QS_LANES_ENTRY defined (and that level's target). The loop is sim.c's qs_simulate_ticks, step
+ * for step and in the same order of operations: the plant's RK4 step, the Table 1 stepper and the
+ * domain check run over lanes (lanes/paper_plant_lane.h, sinusoids_lane.h); the paper's laws run
+ * over lanes where lanes/paper_laws_lane.h covers the flight's options; everything else (the
+ * reference, the turbulence at its own rate, the sensor, the metrics, the recording, and the
+ * controllers the lane laws do not cover) is called per flight through the very functions
+ * qs_simulate calls (sim_internal.h), so a flight's result is the same bits whatever the width,
+ * the level and its neighbours in the group. A flight that leaves the domain records its status,
+ * time and state as qs_simulate does and stops counting; its lane goes on computing unread values
+ * until the group ends. */
+#include "../sim/sim_internal.h"
+#include "paper_plant_lane.h"
+#include "sinusoids_lane.h"
+
+#ifndef QS_LANES_ENTRY
+#error "QS_LANES_ENTRY names the kernel of this level (sim/lanes_<level>.c)"
+#endif
+
+/* What a group keeps per flight outside the lane vectors. */
+typedef struct {
+    const qs_scenario *sc;
+    qs_controller_memory memory;
+    qs_run_metrics metrics;
+    qs_wind_state wind;
+    qs_sensor_state sensor;
+    qs_setpoint sp;
+    qs_held_command held;
+    qs_real input[8];
+    size_t wind_every, n_records;
+    qs_record *records;
+    qs_run_summary *summary;
+    int status;
+} lane_flight;
+
+/* The Table 1 disturbances of every lane's plant, stepped over RK4 (sim/paper_plant.c's stepper
+ * at W lanes). */
+typedef struct {
+    qs_lane amplitude[6], omega[6], phase[6];
+    qs_lane sin_half[6], cos_half[6], sin_full[6], cos_full[6], sin_now[6], cos_now[6];
+    qs_lane h;
+    long step;
+} lane_stepper;
+
+static void stepper_init(lane_stepper *st, const lane_flight *f, int count, qs_real h)
+{
+    int i, k;
+    for (i = 0; i < 6; ++i) {
+        st->amplitude[i] = st->omega[i] = st->phase[i] = qs_lane_splat(0);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_sinusoids *d = &f[k < count ? k : 0].sc->disturbance;
+            qs_lane_set(&st->amplitude[i], k, d->amplitude[i]);
+            qs_lane_set(&st->omega[i], k, d->omega[i]);
+            qs_lane_set(&st->phase[i], k, d->phase[i]);
+        }
+    }
+    st->h = qs_lane_splat(h);
+    st->step = 0;
+    qs_lane_sinusoids_rotations(st->omega, st->h, st->sin_half, st->cos_half, st->sin_full,
+                                st->cos_full);
+    qs_lane_sinusoids_sync(st->omega, st->phase, 0, st->h, st->sin_now, st->cos_now);
+}
+
+static void stepper_rk4(lane_stepper *st, qs_lane at_t[6], qs_lane at_half[6],
+                        qs_lane at_full[6])
+{
+    qs_lane_sinusoids_rk4(st->amplitude, st->sin_now, st->cos_now, st->sin_half, st->cos_half,
+                          st->sin_full, st->cos_full, at_t, at_half, at_full);
+    st->step += 1;
+    if (st->step % QS_SINUSOID_RESYNC == 0)
+        qs_lane_sinusoids_sync(st->omega, st->phase, st->step, st->h, st->sin_now, st->cos_now);
+}
+
+/* Lane k of the state as the scalar core holds it. */
+static void state_of_lane(const qs_lane x[12], int k, qs_real out[12])
+{
+    int i;
+    for (i = 0; i < 12; ++i)
+        out[i] = qs_lane_get(x[i], k);
+}
+
+/* qs_plant_status of the paper's plant at every lane: non-finite first, then the tilt. */
+static void domain_status(const qs_lane x[12], int status[QS_W])
+{
+    const qs_lane half_pi = qs_lane_splat(QS_PI / 2);
+    qs_lane probe = qs_lane_splat(0);
+    qs_lane_mask nonfinite, tilt;
+    int i, k;
+    for (i = 0; i < 12; ++i)
+        probe += x[i] * 0;
+    nonfinite = (probe - probe) != 0;
+    tilt = (qs_lane_abs(x[QS_THETA]) >= half_pi) | (qs_lane_abs(x[QS_PHI]) >= half_pi);
+    for (k = 0; k < QS_W; ++k)
+        status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
+                    : (qs_lane_mask_get(tilt, k) ? QS_DOMAIN_TILT : QS_OK);
+}
+
+/* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's rk4_step): zeros without
+ * wind, held over the step without a gust. */
+static void winds_of_step(const lane_flight *f, int count, const int active[QS_W], qs_real t,
+                          qs_real h, qs_lane wind[3][3])
+{
+    int i, j, k;
+    for (j = 0; j < 3; ++j)
+        for (i = 0; i < 3; ++i)
+            wind[j][i] = qs_lane_splat(0);
+    for (k = 0; k < count; ++k) {
+        qs_real w[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        if (!active[k] || !f[k].wind.active)
+            continue;
+        qs_wind_eval(&f[k].wind, &f[k].sc->wind, t, w[0]);
+        if (f[k].sc->wind.gust.duration > 0) {
+            qs_wind_eval(&f[k].wind, &f[k].sc->wind, t + QS_R(0.5) * h, w[1]);
+            qs_wind_eval(&f[k].wind, &f[k].sc->wind, t + h, w[2]);
+        } else {
+            for (i = 0; i < 3; ++i)
+                w[1][i] = w[2][i] = w[0][i];
+        }
+        for (j = 0; j < 3; ++j)
+            for (i = 0; i < 3; ++i)
+                qs_lane_set(&wind[j][i], k, w[j][i]);
+    }
+}
+
+/* Flies the count (1 .. QS_W) flights sc[k], which qs_lanes_group_fits found compatible (the
+ * paper's plant, valid, of the same steps and step size, and records with room for every step
+ * when records[k] is not NULL), into summaries[k] (and records[k], capacity records each, every
+ * record_every-th step). Returns 0. */
+int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const records[],
+                   size_t capacity, size_t record_every, qs_run_summary *const summaries[])
+{
+    const qs_sim_config *sim = &sc[0]->sim;
+    const size_t substeps = (size_t)sim->substeps;
+    const size_t steps = (size_t)qs_sim_control_ticks(sim) * substeps;
+    const qs_real control_dt = 1 / sim->control_rate_hz;
+    const qs_real h = control_dt / (qs_real)sim->substeps;
+    lane_flight f[QS_W];
+    lane_stepper stepper;
+    qs_plant_params plants[QS_W];
+    qs_plant_lanes plant;
+    qs_lane x[12];
+    int active[QS_W], status[QS_W], i, k, live = count;
+    size_t step;
+
+    for (k = 0; k < QS_W; ++k) {
+        const qs_scenario *s = sc[k < count ? k : 0];
+        plants[k] = s->plant;
+        active[k] = k < count;
+        f[k].sc = s;
+        f[k].records = k < count ? records[k] : NULL;
+        f[k].summary = k < count ? summaries[k] : NULL;
+        f[k].status = QS_OK;
+        f[k].n_records = 0;
+    }
+    qs_plant_lanes_gather(&plant, plants, sizeof plants[0], QS_W);
+    for (i = 0; i < 12; ++i) {
+        x[i] = qs_lane_splat(0);
+        for (k = 0; k < QS_W; ++k)
+            qs_lane_set(&x[i], k, f[k].sc->sim.state0[i]);
+    }
+    for (k = 0; k < count; ++k) {
+        lane_flight *fk = &f[k];
+        qs_run_summary *summary = fk->summary;
+        int j;
+        summary->n_records = summary->n_steps = 0;
+        summary->fail_time = 0;
+        for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
+        for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
+        for (j = 0; j < 8; ++j) fk->input[j] = 0;
+        for (j = 0; j < 4; ++j) fk->held.input[j] = 0;
+        for (j = 0; j < 3; ++j) fk->held.moment[j] = 0;
+        for (j = 0; j < 12; ++j) fk->held.diag[j] = 0;
+        fk->held.saturated = 0;
+        qs_controller_reset(&fk->memory);
+        qs_reference_eval(&fk->sc->reference, 0, &fk->sp);
+        qs_sim_metrics_init(&fk->metrics, fk->sc, &fk->sp);
+        qs_wind_init(&fk->wind, &fk->sc->wind, fk->sc->seed, fk->sc->sim.state0 + QS_X_DOT);
+        fk->wind_every = qs_sim_wind_every(fk->sc, h);
+        qs_sensor_init(&fk->sensor, &fk->sc->noise, fk->sc->seed);
+    }
+    stepper_init(&stepper, f, count, h);
+
+    for (step = 0; step <= steps && live > 0; ++step) {
+        const qs_real t = (qs_real)step * h;
+        const int tick = step % substeps == 0;
+        qs_lane gamma[3][6], wind[3][3], input[4];
+        domain_status(x, status);
+        for (k = 0; k < count; ++k) {
+            lane_flight *fk = &f[k];
+            qs_real xk[12];
+            if (!active[k])
+                continue;
+            state_of_lane(x, k, xk);
+            if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
+                qs_reference_eval(&fk->sc->reference, t, &fk->sp);
+            fk->status = status[k];
+            if (fk->status == QS_OK && tick) {
+                fk->status = qs_sim_control_tick(
+                    fk->sc, &fk->memory, &fk->sensor, t, control_dt, xk, &fk->sp, &fk->wind,
+                    qs_sim_records_until_tick(fk->records, record_every, step, substeps),
+                    fk->input, &fk->held, NULL);
+                fk->metrics.tracking.ticks += 1;
+                fk->metrics.tracking.saturated_ticks += fk->held.saturated;
+            }
+            if (fk->records && fk->n_records < capacity
+                && (step % record_every == 0 || fk->status != QS_OK)) {
+                qs_real w_now[3];
+                qs_wind_eval(&fk->wind, &fk->sc->wind, t, w_now);
+                qs_sim_write_record(&fk->records[fk->n_records++], fk->sc, t, xk, xk, &fk->held,
+                                    &fk->sp, w_now);
+            }
+            if (fk->status != QS_OK) {
+                int j;
+                fk->summary->fail_time = t;
+                for (j = 0; j < 12; ++j)
+                    fk->summary->fail_state[j] = xk[j];
+                active[k] = 0;
+                --live;
+                continue;
+            }
+            qs_sim_metrics_update(&fk->metrics, t, xk, &fk->sp, fk->held.input);
+        }
+        if (step == steps || live == 0)
+            break;
+        for (i = 0; i < 4; ++i) {
+            input[i] = qs_lane_splat(0);
+            for (k = 0; k < count; ++k)
+                qs_lane_set(&input[i], k, f[k].input[i]);
+        }
+        stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
+        winds_of_step(f, count, active, t, h, wind);
+        qs_lane_paper_rk4(&plant, stepper.h, input, gamma[0], gamma[1], gamma[2], wind[0],
+                          wind[1], wind[2], x);
+        for (k = 0; k < count; ++k) {
+            lane_flight *fk = &f[k];
+            if (!active[k])
+                continue;
+            if ((step + 1) % fk->wind_every == 0) {
+                qs_real v[3];
+                for (i = 0; i < 3; ++i)
+                    v[i] = qs_lane_get(x[QS_X_DOT + i], k);
+                qs_wind_step(&fk->wind, &fk->sc->wind, v, (qs_real)fk->wind_every * h);
+            }
+            fk->summary->n_steps += 1;
+        }
+    }
+    for (k = 0; k < count; ++k) {
+        qs_sim_metrics_finish(&f[k].metrics, &f[k].summary->metrics);
+        f[k].summary->n_records = f[k].n_records;
+        f[k].summary->status = f[k].status;
+    }
+    return 0;
+}

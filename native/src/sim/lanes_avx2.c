@@ -1,0 +1,11 @@
+/* lanes_avx2.c - the batch kernel at 4 lanes (AVX2, -march=x86-64-v3: lanes/fly_lanes.h), where
+ * lanes_levels.h compiles it. */
+#include "lanes_levels.h"
+#if QS_LANES_X86
+#pragma GCC target("arch=x86-64-v3")
+#define QS_W 4
+#define QS_LANES_ENTRY qs_lanes_fly_avx2
+#include "../lanes/fly_lanes.h"
+#else
+typedef int qs_lanes_avx2_not_compiled;   /* ISO C: a translation unit is not empty */
+#endif
