@@ -11,6 +11,7 @@
  * time and state as qs_simulate does and stops counting; its lane goes on computing unread values
  * until the group ends. */
 #include "../sim/sim_internal.h"
+#include "paper_laws_lane.h"
 #include "paper_plant_lane.h"
 #include "sinusoids_lane.h"
 
@@ -123,6 +124,120 @@ static void winds_of_step(const lane_flight *f, int count, const int active[QS_W
     }
 }
 
+/* The paper's laws of a group over lanes (lanes/paper_laws_lane.h). */
+typedef struct {
+    qs_lane_law_params params;
+    qs_lane_law_memory memory;
+    qs_lane_setpoint sp;
+} lane_laws;
+
+/* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC (the group shares
+ * the law's form, qs_lanes_group_fits); other controllers tick per flight. */
+static int laws_in_lanes(const qs_scenario *sc)
+{
+    return sc->controller.kind == QS_CONTROLLER_FTSMC || sc->controller.kind == QS_CONTROLLER_NTSMC;
+}
+
+static void put_setpoint(qs_lane_setpoint *d, int k, const qs_setpoint *s)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        qs_lane_set(&d->position[i], k, s->position[i]);
+        qs_lane_set(&d->velocity[i], k, s->velocity[i]);
+        qs_lane_set(&d->acceleration[i], k, s->acceleration[i]);
+        qs_lane_set(&d->jerk[i], k, s->jerk[i]);
+        qs_lane_set(&d->snap[i], k, s->snap[i]);
+    }
+    qs_lane_set(&d->yaw, k, s->yaw);
+    qs_lane_set(&d->yaw_rate, k, s->yaw_rate);
+    qs_lane_set(&d->yaw_acceleration, k, s->yaw_acceleration);
+}
+
+static void laws_init(lane_laws *laws, const lane_flight *f)
+{
+    int k;
+    memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
+    for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
+        qs_lane_law_params_put(&laws->params, k, &f[k].sc->controller);
+        put_setpoint(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
+    }
+}
+
+static void put_measurement(qs_lane_measurement *d, int k, const qs_measurement *s)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        qs_lane_set(&d->position[i], k, s->position[i]);
+        qs_lane_set(&d->velocity[i], k, s->velocity[i]);
+        qs_lane_set(&d->euler[i], k, s->euler[i]);
+        qs_lane_set(&d->euler_rate[i], k, s->euler_rate[i]);
+        qs_lane_set(&d->specific_force[i], k, s->specific_force[i]);
+    }
+}
+
+/* One control tick of the flights still flying (sim.c's qs_sim_control_tick for the paper's
+ * laws on the paper's plant): the measurement (through qs_sim_measure per flight where there is
+ * noise or an accelerometer to read), the domain check of qs_controller_update_split, the law
+ * over lanes, then per flight the command into the plant input and its finiteness. */
+static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                      const qs_lane x[12], qs_real t, qs_real dt, int want_diag)
+{
+    const qs_controller_params *ctl = &f[0].sc->controller;
+    const int per_flight = ctl->wants_specific_force;
+    qs_lane_measurement m;
+    qs_lane_command command;
+    qs_lane diag[12];
+    qs_lane_mask tilt;
+    int status[QS_W], i, k;
+    for (i = 0; i < 3; ++i) {
+        m.position[i] = x[QS_X + i];
+        m.euler[i] = x[QS_THETA + i];
+        m.velocity[i] = x[QS_X_DOT + i];
+        m.euler_rate[i] = x[QS_THETA_DOT + i];
+        m.specific_force[i] = qs_lane_splat(0);
+    }
+    for (k = 0; k < count; ++k) {
+        qs_measurement truth, noisy;
+        qs_real xk[12];
+        if (!active[k] || (!per_flight && !f[k].sensor.any))
+            continue;
+        state_of_lane(x, k, xk);
+        put_measurement(&m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk, f[k].input,
+                                              &f[k].wind, &truth, &noisy));
+    }
+    for (k = 0; k < count; ++k)   /* a set-point is constant */
+        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+            put_setpoint(&laws->sp, k, &f[k].sp);
+    tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
+    qs_lane_paper_update(&laws->params, &laws->memory, t, dt, &m, &laws->sp, want_diag,
+                         &command, diag, status);
+    for (k = 0; k < count; ++k) {
+        lane_flight *fk = &f[k];
+        int j;
+        if (!active[k] || fk->status != QS_OK)
+            continue;
+        if (qs_lane_mask_get(tilt, k)) {
+            fk->status = QS_DOMAIN_TILT;
+        } else {
+            if (want_diag)
+                for (j = 0; j < 12; ++j)
+                    fk->held.diag[j] = qs_lane_get(diag[j], k);
+            fk->status = status[k];
+        }
+        if (fk->status == QS_OK) {
+            fk->input[QS_U] = fk->held.input[QS_U] = qs_lane_get(command.thrust, k);
+            fk->input[QS_TAU_THETA] = fk->held.input[QS_TAU_THETA]
+                = qs_lane_get(command.torque[0], k);
+            fk->input[QS_TAU_PHI] = fk->held.input[QS_TAU_PHI] = qs_lane_get(command.torque[1], k);
+            fk->input[QS_TAU_PSI] = fk->held.input[QS_TAU_PSI] = qs_lane_get(command.torque[2], k);
+            if (qs_any_nonfinite(fk->held.input, 4))
+                fk->status = QS_DOMAIN_NONFINITE;
+        }
+        fk->metrics.tracking.ticks += 1;
+        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
+    }
+}
+
 /* Flies the count (1 .. QS_W) flights sc[k], which qs_lanes_group_fits found compatible (the
  * paper's plant, valid, of the same steps and step size, and records with room for every step
  * when records[k] is not NULL), into summaries[k] (and records[k], capacity records each, every
@@ -137,6 +252,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const qs_real h = control_dt / (qs_real)sim->substeps;
     lane_flight f[QS_W];
     lane_stepper stepper;
+    lane_laws laws;
+    const int lanes_law = laws_in_lanes(sc[0]);
     qs_plant_params plants[QS_W];
     qs_plant_lanes plant;
     qs_lane x[12];
@@ -180,22 +297,39 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         qs_sensor_init(&fk->sensor, &fk->sc->noise, fk->sc->seed);
     }
     stepper_init(&stepper, f, count, h);
+    if (lanes_law)
+        laws_init(&laws, f);
 
     for (step = 0; step <= steps && live > 0; ++step) {
         const qs_real t = (qs_real)step * h;
         const int tick = step % substeps == 0;
         qs_lane gamma[3][6], wind[3][3], input[4];
         domain_status(x, status);
+        if (lanes_law && tick) {   /* the statuses before the tick, then the tick over lanes */
+            int want_diag = 0;
+            for (k = 0; k < count; ++k) {
+                if (!active[k])
+                    continue;
+                if (step > 0 && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+                    qs_reference_eval(&f[k].sc->reference, t, &f[k].sp);
+                f[k].status = status[k];
+                want_diag |= qs_sim_records_until_tick(f[k].records, record_every, step,
+                                                       substeps);
+            }
+            laws_tick(&laws, f, count, active, x, t, control_dt, want_diag);
+        }
         for (k = 0; k < count; ++k) {
             lane_flight *fk = &f[k];
             qs_real xk[12];
             if (!active[k])
                 continue;
             state_of_lane(x, k, xk);
-            if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
-                qs_reference_eval(&fk->sc->reference, t, &fk->sp);
-            fk->status = status[k];
-            if (fk->status == QS_OK && tick) {
+            if (!(lanes_law && tick)) {
+                if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
+                    qs_reference_eval(&fk->sc->reference, t, &fk->sp);
+                fk->status = status[k];
+            }
+            if (fk->status == QS_OK && tick && !lanes_law) {
                 fk->status = qs_sim_control_tick(
                     fk->sc, &fk->memory, &fk->sensor, t, control_dt, xk, &fk->sp, &fk->wind,
                     qs_sim_records_until_tick(fk->records, record_every, step, substeps),

@@ -10,6 +10,7 @@
 
 #include "lanes_levels.h"
 #include "sim_internal.h"
+#include "../lanes/paper_laws_lane.h"
 
 enum { BATCH_THREADS_FAILED = -1, BATCH_CANCELLED = -2, BATCH_NO_LEVEL = -3 };
 enum { OPEN_GROUPS = 16 };   /* groups being filled at once (flights of different shapes mixed) */
@@ -46,6 +47,10 @@ int qs_lanes_cover(const qs_scenario *sc)
 
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
 {
+    const qs_controller_params *a = &first->controller, *b = &other->controller;
+    if (a->kind != b->kind || ((a->kind == QS_CONTROLLER_FTSMC || a->kind == QS_CONTROLLER_NTSMC)
+                               && !qs_lane_laws_same_form(a, b)))
+        return 0;
     return first->sim.substeps == other->sim.substeps
            && first->sim.control_rate_hz == other->sim.control_rate_hz
            && qs_sim_control_ticks(&first->sim) == qs_sim_control_ticks(&other->sim);

@@ -32,7 +32,8 @@ int qs_lanes_fly_avx512(const qs_scenario *const sc[], int count, qs_record *con
 qs_lanes_kernel qs_isa_kernel(int level);
 
 /* Whether a flight can fly in the lane kernels (the paper's plant, a valid configuration), and
- * whether two such flights can share a group (the same steps of the same size) (batch.c). */
+ * whether two such flights can share a group (the same controller, of the same form for the
+ * paper's laws, and the same steps of the same size) (batch.c). */
 int qs_lanes_cover(const qs_scenario *sc);
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other);
 

@@ -183,6 +183,29 @@ static void log_tick(qs_tick_record *tick, const qs_scenario *sc, qs_real t, qs_
     tick->saturated = held->saturated;
 }
 
+/* What the controller sees at a tick: the plant's measurement (with the accelerometer's reading
+ * under the held input when the controller wants it), through the sensor model when it has
+ * noise. Returns truth or noisy. */
+const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sensor, qs_real t,
+                                     const qs_real *x, const qs_real plant_input[8],
+                                     const qs_wind_state *wind, qs_measurement *truth,
+                                     qs_measurement *noisy)
+{
+    const qs_controller_params *ctl = &sc->controller;
+    const int with_rotation = qs_controller_reads_rotation(ctl->kind);
+    qs_plant_measure(sc, x, with_rotation, truth);
+    if (ctl->wants_specific_force) {
+        qs_real gamma[6], w_now[3];
+        qs_sinusoids_eval(&sc->disturbance, t, 0, gamma);
+        qs_wind_eval(wind, &sc->wind, t, w_now);
+        qs_plant_specific_force(sc, x, plant_input, gamma, w_now, truth->specific_force);
+    }
+    if (!sensor->any)
+        return truth;
+    qs_sensor_measure(sensor, &sc->noise, sc->plant_model, with_rotation, truth, noisy);
+    return noisy;
+}
+
 /* One control tick: measure, update the controller, turn its command into the plant input, and
  * log it when tick is not NULL. Returns the status. */
 int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
@@ -192,23 +215,12 @@ int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
 {
     const qs_controller_params *ctl = &sc->controller;
     const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
-    const int with_rotation = qs_controller_reads_rotation(ctl->kind);
     qs_measurement truth, noisy;
-    const qs_measurement *seen = &truth;
+    const qs_measurement *seen = qs_sim_measure(sc, sensor, t, x, plant_input, wind, &truth,
+                                                &noisy);
     qs_command command = {QS_COMMAND_EULER, 0, {0, 0, 0}};
     int status;
 
-    qs_plant_measure(sc, x, with_rotation, &truth);
-    if (ctl->wants_specific_force) {
-        qs_real gamma[6], w_now[3];
-        qs_sinusoids_eval(&sc->disturbance, t, 0, gamma);
-        qs_wind_eval(wind, &sc->wind, t, w_now);
-        qs_plant_specific_force(sc, x, plant_input, gamma, w_now, truth.specific_force);
-    }
-    if (sensor->any) {
-        qs_sensor_measure(sensor, &sc->noise, sc->plant_model, with_rotation, &truth, &noisy);
-        seen = &noisy;
-    }
     status = qs_controller_update(ctl, memory, t, dt, seen, sp, &command,
                                   want_diag || tick ? held->diag : NULL);
     if (status != QS_OK) {

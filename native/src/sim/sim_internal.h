@@ -141,6 +141,10 @@ void qs_sim_write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const
                          const qs_setpoint *sp, const qs_real wind[3]);
 int qs_sim_records_until_tick(const qs_record *records, size_t record_every, size_t i,
                               size_t substeps);
+const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sensor, qs_real t,
+                                     const qs_real *x, const qs_real plant_input[8],
+                                     const qs_wind_state *wind, qs_measurement *truth,
+                                     qs_measurement *noisy);
 int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
                         qs_sensor_state *sensor, qs_real t, qs_real dt, const qs_real *x,
                         const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
