@@ -106,7 +106,7 @@ OPS = {
     #   nu [1 mul 2 add]; e [1 mul 2 add]; e_dot [2 mul 3 add]; s [1 mul 1 add];
     #   e_ddot_free [2 mul 3 add]; torque eq. (28) [1 mul 2 add 1 div];
     #   angle_d = atan((-nu - k v)/(sign gr)) eq. (16) [2 mul 1 add 1 div, atan].
-    "FTSMC channel": dict(where="ftsmc.c: qs_ftsmc_channel_update", per_step=2,
+    "FTSMC channel": dict(where="lanes/paper_laws_lane.h: qs_lane_ftsmc_channel_update", per_step=2,
                           add=17, mul=29, div=3,
                           note="tan from the shared sin/cos; pow gone (see the reaching law); "
                                "the atan and division of eq. (16) only on recorded ticks"),
@@ -114,7 +114,7 @@ OPS = {
     # -k1 sgn s - k2 |s|^1.5 sgn s - k3 |s|^0.5 sgn s - k4 s with alpha = 1.5, gamma = 0.5 taken
     # by qs_pow_nonneg as |s| sqrt|s| and sqrt|s| [2 sqrt, 1 mul]; 2 x sgn [2 mul];
     # k1..k4 [4 mul]; 3 add.
-    "reaching law": dict(where="ftsmc.c: qs_ftsmc_reaching_law, internal.h: qs_sig",
+    "reaching law": dict(where="lanes/paper_laws_lane.h: qs_lane_ftsmc_reaching_law, internal.h: qs_sig",
                          per_step=2, add=3, mul=7, sqrt=2,
                          note="exponent tests are compares, not counted"),
     # metrics.c: qs_axis_metrics_update -- x, y, z, psi: e, beyond, h, IAE/ISE/ITAE trapezoids,

@@ -9,6 +9,9 @@ SOURCES = $(wildcard src/flight/*.c src/sim/*.c)
 HEADERS = $(wildcard include/*.h src/*.h src/*/*.h) tests/check.h
 TESTS = $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
 BIN = tests/bin
+OBJECTS_strict = $(patsubst src/%.c,$(BIN)/strict/%.o,$(SOURCES))
+OBJECTS_sanitize = $(patsubst src/%.c,$(BIN)/sanitize/%.o,$(SOURCES))
+OBJECTS_float = $(patsubst src/%.c,$(BIN)/float/%.o,$(SOURCES))
 
 # The lane type and the lane sine and cosine at every width (docs/lanes.md): tests/lanes/lane_check.c
 # compiled once per ISA level, run by tests/lanes/main.c where the processor has the level; x86-64
@@ -38,22 +41,32 @@ $(BIN)/lane-check-%.o: tests/lanes/lane_check.c $(HEADERS)
 	@mkdir -p $(BIN)
 	$(CC) $(LANE_CFLAGS) $(LANE_FLAGS_$*) -DLANE_CHECK=lane_check_$* -c -o $@ $<
 
-$(BIN)/lanes: tests/lanes/main.c $(foreach l,$(LANE_LEVELS),$(BIN)/lane-check-$(l).o) $(SOURCES) $(HEADERS)
+$(BIN)/lanes: tests/lanes/main.c $(foreach l,$(LANE_LEVELS),$(BIN)/lane-check-$(l).o) $(OBJECTS_strict)
 	@mkdir -p $(BIN)
 	$(CC) $(STRICT) -o $@ tests/lanes/main.c $(foreach l,$(LANE_LEVELS),$(BIN)/lane-check-$(l).o) \
-	    $(SOURCES) -lm -pthread
+	    $(OBJECTS_strict) -lm -pthread
 
-$(BIN)/%: tests/%.c $(SOURCES) $(HEADERS)
-	@mkdir -p $(BIN)
-	$(CC) $(STRICT) -o $@ $< $(SOURCES) -lm -pthread
+# the core compiled once per build (objects under BIN/<build>/), each test linked with them
+$(BIN)/strict/%.o: src/%.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT) -c -o $@ $<
 
-$(BIN)/%-sanitize: tests/%.c $(SOURCES) $(HEADERS)
-	@mkdir -p $(BIN)
-	$(CC) $(SANITIZE) -o $@ $< $(SOURCES) -lm -pthread
+$(BIN)/sanitize/%.o: src/%.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(SANITIZE) -c -o $@ $<
 
-$(BIN)/%-float: tests/%.c $(SOURCES) $(HEADERS)
-	@mkdir -p $(BIN)
-	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(SOURCES) -lm -pthread
+$(BIN)/float/%.o: src/%.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT) -DQS_USE_FLOAT -c -o $@ $<
+
+$(BIN)/%-sanitize: tests/%.c $(OBJECTS_sanitize) $(HEADERS)
+	$(CC) $(SANITIZE) -o $@ $< $(OBJECTS_sanitize) -lm -pthread
+
+$(BIN)/%-float: tests/%.c $(OBJECTS_float) $(HEADERS)
+	$(CC) $(STRICT) -DQS_USE_FLOAT -o $@ $< $(OBJECTS_float) -lm -pthread
+
+$(BIN)/%: tests/%.c $(OBJECTS_strict) $(HEADERS)
+	$(CC) $(STRICT) -o $@ $< $(OBJECTS_strict) -lm -pthread
 
 clean:
 	rm -rf $(BIN) $(BUILD)

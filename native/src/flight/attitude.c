@@ -7,6 +7,7 @@
  * Euler angles and rates are ordered (theta, phi, psi) throughout. The maps through W are singular
  * at |phi| = pi/2 (cos phi = 0); the callers' domain guards keep the attitude away from it. */
 #include "flight_internal.h"
+#include "../lanes/rotation_lane.h"
 
 /* R from q = (x, y, z, w): SciPy's from_quat (which normalises) and as_matrix, the normalisation
  * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. */
@@ -63,21 +64,7 @@ void qs_quaternion_from_rotation(const qs_real R[9], qs_real q[4])
  *     [ cph st                -sph        cph ct              ] */
 void qs_rotation_from_euler(const qs_real euler[3], qs_real R[9])
 {
-    qs_real st, ct, sph, cph, sps, cps, m10, m12;
-    qs_sincos(euler[0], &st, &ct);
-    qs_sincos(euler[1], &sph, &cph);
-    qs_sincos(euler[2], &sps, &cps);
-    m10 = sph * st;   /* rows 0 and 1 of Rx(-phi) Ry(-theta) */
-    m12 = sph * ct;
-    R[0] = cps * ct - sps * m10;
-    R[1] = -sps * cph;
-    R[2] = -cps * st - sps * m12;
-    R[3] = sps * ct + cps * m10;
-    R[4] = cps * cph;
-    R[5] = -sps * st + cps * m12;
-    R[6] = cph * st;
-    R[7] = -sph;
-    R[8] = cph * ct;
+    qs_lane_rotation_from_euler(euler, R);   /* lanes/rotation_lane.h at one lane */
 }
 
 /* theta = atan2(R20, R22), phi = asin(-R21), psi = atan2(-R01, R11). phi is computed as

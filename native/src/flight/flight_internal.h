@@ -25,26 +25,7 @@ static inline qs_real qs_thrust_from_cosines(const qs_vehicle_model *model, qs_r
     return model->mass * (model->g + r) / (cos_theta * cos_phi);
 }
 
-/* Horizontal FTSMC channel (y/roll or x/pitch): everything eqs. (10)-(28) need at one tick, for
- * a reference, in the channel's design frame (qs_horizontal_frame). */
-typedef struct {
-    qs_real position;                /* y (or x) in the design frame: the printed -k4 y of (26) */
-    qs_real error;                   /* eps = y - y_d */
-    qs_real velocity_error;          /* eps_dot = y_dot - y_d_dot */
-    qs_real reference[3];            /* y_d_ddot, y_d^(3), y_d^(4) */
-    qs_real sin_angle, cos_angle;    /* of phi (or theta) */
-    qs_real angle_rate;              /* phi_dot (or theta_dot) */
-    qs_real sign;                    /* +1: acceleration +(g+r) tan(angle); -1: the minus of eq. (1) */
-    qs_real g_plus_r, r_dot, r_ddot; /* eq. (3), (20) */
-    qs_real gamma[3];                /* the channel's Gamma and its first two derivatives */
-    qs_real gamma_angle;             /* Gamma of the angle channel */
-    qs_real cos_other;               /* cos(phi): cos^2(phi) replaces cos^2(theta) in the printed eq. (42) */
-    qs_real measured_acceleration;   /* QS_ACCELERATION_MEASURED: y_ddot from the accelerometer */
-    qs_real disturbance_estimate;    /* QS_ACCELERATION_OBSERVER: the observer's d_hat */
-    qs_real disturbance_rate;        /*   and its estimate of the disturbance's rate */
-    int want_angle_d;                /* 1: compute the desired angle of eq. (16) (a diagnostic) */
-} qs_ftsmc_inputs;
-
+/* What one FTSMC channel computes at a tick (lanes/paper_laws_lane.h). */
 typedef struct {
     qs_real torque;
     qs_real surface;      /* s */
@@ -57,8 +38,6 @@ typedef struct {
                                       the observer's input */
 } qs_ftsmc_outputs;
 
-void qs_ftsmc_channel_update(const qs_ftsmc_channel *c, const qs_ftsmc_params *flags,
-                             int printed_pitch, const qs_ftsmc_inputs *in, qs_ftsmc_outputs *out);
 
 /* Euler's equation for the moment that gives the body the angular acceleration w_dot at the rate
  * w: M = J w_dot + w x J w (the controllers' last step to a moment command). */
@@ -95,10 +74,6 @@ static inline qs_real qs_switch(const qs_switch_params *p, qs_real s)
 void qs_desired_rotation(const qs_real force[3], qs_real yaw, const qs_real R[9],
                          qs_real R_des[9]);
 void qs_attitude_error(const qs_real R_des[9], const qs_real R[9], qs_real e_R[3], qs_real P[9]);
-
-/* eq. (20) for a vertical acceleration known otherwise than as r (altitude.c). */
-void qs_altitude_rates(const qs_altitude_params *a, const qs_setpoint *sp, qs_real z_dot,
-                       qs_real z_ddot, qs_real jerk_correction, qs_real r_derivatives[3]);
 
 /* One channel's Table 1 disturbance and its derivatives (sinusoids.c): orders 0 .. n_orders - 1
  * (1 to 3) of Gamma_i at t = t_whole + t_fraction. */

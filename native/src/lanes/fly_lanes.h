@@ -209,8 +209,12 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             put_setpoint(&laws->sp, k, &f[k].sp);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
-    qs_lane_paper_update(&laws->params, &laws->memory, t, dt, &m, &laws->sp, want_diag,
-                         &command, diag, status);
+    if (ctl->kind == QS_CONTROLLER_FTSMC)
+        qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, want_diag,
+                             &command, diag, status);
+    else
+        qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, &command,
+                             diag, status);
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         int j;

@@ -101,6 +101,12 @@ static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
     return mask != 0;
 }
 
+/* the mask's complement (a mask of one lane is 0 or 1, so not ~) */
+static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
+{
+    return !mask;
+}
+
 #else /* QS_W > 1: GCC vector extensions */
 
 #if !defined(__GNUC__)
@@ -180,6 +186,11 @@ static inline int qs_lane_any(qs_lane_mask mask)
 static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
 {
     return mask[lane] != 0;
+}
+
+static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
+{
+    return ~mask;
 }
 
 #endif /* QS_W */

@@ -14,8 +14,24 @@
 
 #include "../flight/flight_internal.h"
 #include "lane_sincos.h"
+#include "rotation_lane.h"
 
-/* --- what the laws read, one lane per flight (the scalar structs' fields of the same names) --- */
+/* --- what the laws read, one lane per flight: at one lane the scalar structs themselves (so
+ *     flight/paper_laws.c, ftsmc.c, ntsmc.c and altitude.c are this code at QS_W = 1), at W lanes
+ *     structs of the same field names whose reals are lanes and whose options are the group's --- */
+#if QS_W == 1
+typedef qs_switch_params qs_lane_switch_params;
+typedef qs_ftsmc_channel qs_lane_ftsmc_channel;
+typedef qs_ntsmc_loop qs_lane_ntsmc_loop;
+typedef qs_altitude_params qs_lane_altitude_params;
+typedef qs_yaw_params qs_lane_yaw_params;
+typedef qs_controller_params qs_lane_law_params;
+typedef qs_controller_memory qs_lane_law_memory;
+typedef qs_measurement qs_lane_measurement;
+typedef qs_setpoint qs_lane_setpoint;
+typedef qs_command qs_lane_command;
+typedef qs_ftsmc_outputs qs_lane_ftsmc_outputs;
+#else
 typedef struct {
     int kind;
     qs_lane width;
@@ -32,14 +48,20 @@ typedef struct {
 } qs_lane_ntsmc_loop;
 
 typedef struct {
+    qs_lane k_z1, k_z2;
+} qs_lane_altitude_params;
+
+typedef struct {
+    qs_lane k_psi, beta_psi;
+    int literal;
+    qs_lane_switch_params switching;
+} qs_lane_yaw_params;
+
+typedef struct {
     int kind;
     struct { qs_lane mass, g; } model;
-    struct { qs_lane k_z1, k_z2; } altitude;
-    struct {
-        qs_lane k_psi, beta_psi;
-        int literal;
-        qs_lane_switch_params switching;
-    } yaw;
+    qs_lane_altitude_params altitude;
+    qs_lane_yaw_params yaw;
     struct {
         qs_lane_ftsmc_channel x, y;
         int k4_on_position, disturbance_model, pitch_printed_form, x_sign_printed, frame,
@@ -72,9 +94,17 @@ typedef struct {
 } qs_lane_setpoint;
 
 typedef struct {
+    int kind;                    /* QS_COMMAND_EULER */
     qs_lane thrust, torque[3];   /* Euler-angle accelerations: the paper's laws' command */
 } qs_lane_command;
 
+typedef struct {
+    qs_lane torque, surface, error, error_dot, error_ddot_free, torque_gain, angle_d,
+        nominal_acceleration;
+} qs_lane_ftsmc_outputs;
+#endif
+
+#if QS_W > 1
 /* --- gathering lane k from the scalar structs --- */
 #define QS_LANE_PUT(dst, k, src, field) qs_lane_set(&(dst)->field, (k), (src)->field)
 
@@ -138,6 +168,15 @@ static inline void qs_lane_law_params_put(qs_lane_law_params *d, int k,
     }
 }
 
+#else
+static inline void qs_lane_law_params_put(qs_lane_law_params *d, int k,
+                                          const qs_controller_params *s)
+{
+    (void)k;
+    *d = *s;
+}
+#endif /* QS_W > 1 */
+
 /* Whether two flights' laws have the same form (the options the lanes keep as branches). */
 static inline int qs_lane_switch_same(const qs_switch_params *a, const qs_switch_params *b)
 {
@@ -166,7 +205,10 @@ static inline int qs_lane_laws_same_form(const qs_controller_params *a,
            && a->ntsmc.frame == b->ntsmc.frame;
 }
 
-/* --- elementary operations lane by lane (internal.h's scalar ones) --- */
+/* --- elementary operations lane by lane: at one lane the scalar ones themselves (internal.h,
+ *     flight_internal.h); over lanes the same results by selects, and the functions libm computes
+ *     for the scalar core (cbrt, pow, tanh, atan, exp) called lane by lane on the same arguments,
+ *     which keeps their bits --- */
 
 /* f applied to each lane: the scalar function's own bits */
 #define QS_LANE_MAP1(f, x, out)                                                                  \
@@ -181,20 +223,27 @@ static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_T
 static inline qs_lane qs_lane_atan(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_ATAN, x, y); return y; }
 static inline qs_lane qs_lane_exp(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_EXP, x, y); return y; }
 
-static inline qs_lane qs_lane_sgn(qs_lane v)   /* qs_sgn: (v > 0) - (v < 0), 0 for NaN */
+#if QS_W == 1
+#define qs_lane_sgn qs_sgn
+#define qs_lane_sig qs_sig
+#define qs_lane_pow_nonneg qs_pow_nonneg
+#define qs_lane_switch qs_switch
+#define qs_lane_wrap_pi qs_wrap_pi
+#else
+static inline qs_lane qs_lane_sgn(qs_lane v)   /* (v > 0) - (v < 0), 0 for NaN */
 {
     return qs_lane_select(v > 0, qs_lane_splat(1),
                           qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
 }
 
-static inline qs_lane qs_lane_sat(qs_lane v)   /* qs_sat */
+static inline qs_lane qs_lane_sat(qs_lane v)   /* clamp(v, -1, 1) */
 {
     return qs_lane_select(v > 1, qs_lane_splat(1),
                           qs_lane_select(v < -1, qs_lane_splat(-1), v));
 }
 
-/* qs_pow_nonneg: the exponents of Table 1 by the square root when every lane has the same one;
- * otherwise the scalar function lane by lane */
+/* x^e, x >= 0: the exponents of Table 1 (1/2, 3/2) by the square root when every lane has the
+ * same one; otherwise the scalar function lane by lane */
 static inline qs_lane qs_lane_pow_nonneg(qs_lane x, qs_lane e)
 {
     const qs_real e0 = qs_lane_get(e, 0);
@@ -211,7 +260,7 @@ static inline qs_lane qs_lane_pow_nonneg(qs_lane x, qs_lane e)
     return y;
 }
 
-/* qs_sig: |v|^a sgn v, sgn v at a = 0, 0 at v = 0 */
+/* sig^a(v) = |v|^a sgn v, sgn v at a = 0, 0 at v = 0 */
 static inline qs_lane qs_lane_sig(qs_lane v, qs_lane a)
 {
     const qs_lane sign = qs_lane_sgn(v);
@@ -219,7 +268,7 @@ static inline qs_lane qs_lane_sig(qs_lane v, qs_lane a)
     return qs_lane_select(v == 0, qs_lane_splat(0), qs_lane_select(a == 0, sign, power));
 }
 
-/* qs_switch: sgn(s), sat(s / phi) or tanh(s / phi) */
+/* sgn(s), sat(s / phi) or tanh(s / phi) */
 static inline qs_lane qs_lane_switch(const qs_lane_switch_params *p, qs_lane s)
 {
     switch (p->kind) {
@@ -232,7 +281,7 @@ static inline qs_lane qs_lane_switch(const qs_lane_switch_params *p, qs_lane s)
     }
 }
 
-/* qs_wrap_pi, its reduction lane by lane only where some lane is outside (-pi, pi] */
+/* the angle wrapped to (-pi, pi], lane by lane only where some lane is outside */
 static inline qs_lane qs_lane_wrap_pi(qs_lane a)
 {
     qs_lane y = a;
@@ -241,25 +290,35 @@ static inline qs_lane qs_lane_wrap_pi(qs_lane a)
     QS_LANE_MAP1(qs_wrap_pi, a, y);
     return y;
 }
+#endif
 
 /* --- the laws --- */
 
-/* What both horizontal channels share at one tick (paper_laws.c's paper_tick). */
+/* What both horizontal channels share at one tick. The channels are designed in a frame: the
+ * world's (the paper's plant, whose translational equations ignore yaw) or the yaw-aligned one
+ * (world vectors rotated by -psi: on the rigid body the thrust tilts there exactly as eq. (1)
+ * says). Index 0 is x, 1 is y of that frame. */
 typedef struct {
     const qs_lane_law_params *p;
     const qs_lane_measurement *m;
     const qs_lane_setpoint *sp;
-    qs_lane trig[4];
-    qs_lane r[3];
-    int rotated;
-    qs_lane cos_psi, sin_psi;
-    qs_lane position[2], error[2], velocity_error[2];
-    qs_lane reference[3][2];
-    qs_lane gamma[3][6];
-    qs_lane lg_gamma[6];
-    qs_lane measured[3], estimate[3], estimate_rate[3];
+    qs_lane trig[4];              /* sin, cos of the measured theta and phi */
+    qs_lane r[3];                 /* r, r_dot, r_ddot (eqs. 3, 20) */
+    int rotated;                  /* 1: the yaw-aligned frame */
+    qs_lane cos_psi, sin_psi;     /* of the frame's yaw (rotated only) */
+    qs_lane position[2];          /* measured position */
+    qs_lane error[2];             /* eps = p - p_d */
+    qs_lane velocity_error[2];    /* eps_dot = v - v_d */
+    qs_lane reference[3][2];      /* the reference's acceleration, jerk and snap */
+    qs_lane gamma[3][6];          /* known disturbances, 2 derivatives (x, y in the frame; theta
+                                     and phi without derivatives) */
+    qs_lane lg_gamma[6];          /* NTSMC, l_g = Gamma(t): the disturbances in the world */
+    qs_lane measured[3];          /* FTSMC, measured acceleration R f - g e_z (x, y in the frame) */
+    qs_lane estimate[3];          /* FTSMC, observer: d_hat (x, y in the frame) */
+    qs_lane estimate_rate[3];     /*   and its estimate of the disturbance's rate */
 } qs_lane_tick;
 
+/* A world vector's horizontal part in the design frame: Rz(-psi) (w_x, w_y). */
 static inline void qs_lane_to_frame(const qs_lane_tick *k, qs_lane wx, qs_lane wy, qs_lane out[2])
 {
     if (!k->rotated) {
@@ -271,6 +330,7 @@ static inline void qs_lane_to_frame(const qs_lane_tick *k, qs_lane wx, qs_lane w
     out[1] = -k->sin_psi * wx + k->cos_psi * wy;
 }
 
+/* A design-frame vector in the world: Rz(psi) (f_x, f_y). */
 static inline void qs_lane_to_world(const qs_lane_tick *k, const qs_lane f[2], qs_lane out[2])
 {
     if (!k->rotated) {
@@ -282,29 +342,35 @@ static inline void qs_lane_to_world(const qs_lane_tick *k, const qs_lane f[2], q
     out[1] = k->sin_psi * f[0] + k->cos_psi * f[1];
 }
 
-/* qs_sinusoid_channel (double): Gamma_i and its derivatives at t = t_whole + t_fraction */
+/* Gamma_i and its first n_orders - 1 derivatives at t = t_whole + t_fraction (sinusoids.c); over
+ * lanes (double only) its double formula, Gamma_i = A sin(w t + phase) and A w cos(.),
+ * -A w^2 sin(.), zero where A = 0. */
 static inline void qs_lane_sinusoid_channel(const qs_lane_law_params *p, int i, qs_real t_whole,
                                             qs_real t_fraction, int n_orders, qs_lane out[3])
 {
+#if QS_W == 1
+    qs_sinusoid_channel(&p->disturbance, i, t_whole, t_fraction, n_orders, out);
+#else
     const qs_lane a = p->disturbance.amplitude[i], w = p->disturbance.omega[i];
     const qs_lane_mask off = a == 0;
     const qs_lane zero = qs_lane_splat(0);
-    const qs_lane arg = w * t_whole + w * t_fraction + p->disturbance.phase[i];
     qs_lane s, c;
-    if (!qs_lane_any(~off)) {
-        int order;
-        for (order = 0; order < n_orders; ++order)
-            out[order] = zero;
+    int order;
+    for (order = 0; order < n_orders; ++order)
+        out[order] = zero;
+    if (!qs_lane_any(qs_lane_mask_not(off)))
         return;
-    }
-    qs_lane_sincos(arg, &s, &c);
+    qs_lane_sincos(w * t_whole + w * t_fraction + p->disturbance.phase[i], &s, &c);
     out[0] = qs_lane_select(off, zero, a * s);
     if (n_orders > 1)
         out[1] = qs_lane_select(off, zero, a * w * c);
     if (n_orders > 2)
         out[2] = qs_lane_select(off, zero, -a * w * w * s);
+#endif
 }
 
+/* The known disturbances at t = t_whole + t_fraction in the design frame: Gamma and its first
+ * n_orders - 1 derivatives on x and y, Gamma on theta and phi (what the laws read; the rest 0). */
 static inline void qs_lane_known_disturbances(qs_lane_tick *k, qs_real t_whole,
                                               qs_real t_fraction, int n_orders)
 {
@@ -330,6 +396,8 @@ static inline void qs_lane_known_disturbances(qs_lane_tick *k, qs_real t_whole,
     }
 }
 
+/* The tick's frame, tracking errors, reference derivatives and known disturbances (gamma_orders
+ * of them; and l_g = Gamma(t) for an NTSMC that reads it). */
 static inline void qs_lane_tick_init(qs_lane_tick *k, const qs_lane_law_params *p,
                                      const qs_lane_measurement *m, const qs_lane_setpoint *sp,
                                      qs_real t_whole, qs_real t_fraction, int frame,
@@ -373,67 +441,75 @@ static inline void qs_lane_tick_init(qs_lane_tick *k, const qs_lane_law_params *
         k->measured[i] = k->estimate[i] = k->estimate_rate[i] = qs_lane_splat(0);
 }
 
-/* altitude.c: eq. (3) and eq. (20) */
-static inline void qs_lane_altitude_rates(const qs_lane_law_params *p, const qs_lane_setpoint *sp,
-                                          qs_lane z_dot, qs_lane z_ddot, qs_lane jerk_correction,
+/* eq. (20) with a vertical acceleration z_ddot known otherwise than as the nominal r (measured,
+ * or r plus an observer's disturbance estimate), and a correction to the nominal z^(3) = r_dot:
+ *   r_dot  = z_d^(3) - k_z1 (z_ddot - z_d_ddot) - k_z2 (z_dot - z_d_dot)
+ *   r_ddot = z_d^(4) - k_z1 (r_dot + jerk_correction - z_d^(3)) - k_z2 (z_ddot - z_d_ddot).
+ * r_derivatives[0] (r) is read only through z_ddot; [1] and [2] are written. */
+static inline void qs_lane_altitude_rates(const qs_lane_altitude_params *a,
+                                          const qs_lane_setpoint *sp, qs_lane z_dot,
+                                          qs_lane z_ddot, qs_lane jerk_correction,
                                           qs_lane r_derivatives[3])
 {
     const qs_lane accel_error = z_ddot - sp->acceleration[2];
-    const qs_lane r_dot = sp->jerk[2] - p->altitude.k_z1 * accel_error
-                          - p->altitude.k_z2 * (z_dot - sp->velocity[2]);
+    const qs_lane r_dot = sp->jerk[2] - a->k_z1 * accel_error - a->k_z2 * (z_dot - sp->velocity[2]);
     r_derivatives[1] = r_dot;
-    r_derivatives[2] = sp->snap[2] - p->altitude.k_z1 * (r_dot + jerk_correction - sp->jerk[2])
-                       - p->altitude.k_z2 * accel_error;
+    r_derivatives[2] = sp->snap[2] - a->k_z1 * (r_dot + jerk_correction - sp->jerk[2])
+                       - a->k_z2 * accel_error;
 }
 
-static inline void qs_lane_altitude_law(const qs_lane_law_params *p, const qs_lane_setpoint *sp,
-                                        qs_lane z, qs_lane z_dot, qs_lane r_derivatives[3])
+/* eq. (3) with the two gains of Table 1, for a reference z_d(t), and eq. (20) in its consistent
+ * form (docs/paper-notes.md): with the nominal z_ddot = r (eq. 5c) and the reference's jerk and
+ * snap,
+ *   r      = z_d_ddot - k_z1 (z_dot - z_d_dot) - k_z2 (z - z_d)
+ *   r_dot  = z_d^(3) - k_z1 (r - z_d_ddot) - k_z2 (z_dot - z_d_dot)
+ *   r_ddot = z_d^(4) - k_z1 (r_dot - z_d^(3)) - k_z2 (r - z_d_ddot).
+ * For a constant set-point these are r = -k_z1 z_dot - k_z2 (z - z_d), r_dot = -k_z1 r - k_z2 z_dot,
+ * r_ddot = -k_z1 r_dot - k_z2 r, operation for operation (the reference's terms are zeros). */
+static inline void qs_lane_altitude_law(const qs_lane_altitude_params *a,
+                                        const qs_lane_setpoint *sp, qs_lane z, qs_lane z_dot,
+                                        qs_lane r_derivatives[3])
 {
-    r_derivatives[0] = sp->acceleration[2] - p->altitude.k_z1 * (z_dot - sp->velocity[2])
-                       - p->altitude.k_z2 * (z - sp->position[2]);
-    qs_lane_altitude_rates(p, sp, z_dot, r_derivatives[0], qs_lane_splat(0), r_derivatives);
+    r_derivatives[0] = sp->acceleration[2] - a->k_z1 * (z_dot - sp->velocity[2])
+                       - a->k_z2 * (z - sp->position[2]);
+    qs_lane_altitude_rates(a, sp, z_dot, r_derivatives[0], qs_lane_splat(0), r_derivatives);
 }
 
-/* altitude.c: eq. (4) */
-static inline qs_lane qs_lane_yaw_torque(const qs_lane_law_params *p, const qs_lane_setpoint *sp,
+/* eq. (4) for a reference psi_d(t), on s = e_psi_dot + beta_psi e_psi with
+ * e_psi = psi - psi_d wrapped to (-pi, pi] (a path through +-pi turns the short way) and
+ * e_psi_dot = psi_dot - psi_d_dot. Corrected: tau = psi_d_ddot - beta e_psi_dot - k_psi sw(s),
+ * which gives s_dot = -k_psi sw(s) + Gamma_psi; printed (literal): tau = psi_d_ddot + e_psi_dot
+ * - k_psi sw(s) (eq. 4 prints +psi_dot). sw is sgn as printed, or the chattering remedy. */
+static inline qs_lane qs_lane_yaw_torque(const qs_lane_yaw_params *y, const qs_lane_setpoint *sp,
                                          qs_lane psi, qs_lane psi_dot, qs_lane *surface)
 {
     const qs_lane rate_error = psi_dot - sp->yaw_rate;
-    const qs_lane s = rate_error + p->yaw.beta_psi * qs_lane_wrap_pi(psi - sp->yaw);
-    const qs_lane damping = p->yaw.literal ? rate_error : -p->yaw.beta_psi * rate_error;
+    const qs_lane s = rate_error + y->beta_psi * qs_lane_wrap_pi(psi - sp->yaw);
+    const qs_lane damping = y->literal ? rate_error : -y->beta_psi * rate_error;
     *surface = s;
-    return damping - p->yaw.k_psi * qs_lane_switch(&p->yaw.switching, s) + sp->yaw_acceleration;
+    return damping - y->k_psi * qs_lane_switch(&y->switching, s) + sp->yaw_acceleration;
 }
 
-/* paper_laws.c: the measured acceleration R f - g e_z in the design frame */
+/* The measured acceleration: the accelerometer's specific force rotated to the world,
+ * R f - g e_z (R from the measured Euler angles), its horizontal part in the design frame. The
+ * FTSMC's r_dot and r_ddot then take the measured z_ddot in place of the nominal r. */
 static inline void qs_lane_measured_acceleration(qs_lane_tick *k)
 {
-    const qs_lane *e = k->m->euler, *f = k->m->specific_force;
-    qs_lane st, ct, sph, cph, sps, cps, m10, m12, R[9], a[3];
-    qs_lane_sincos(e[0], &st, &ct);   /* attitude.c: qs_rotation_from_euler */
-    qs_lane_sincos(e[1], &sph, &cph);
-    qs_lane_sincos(e[2], &sps, &cps);
-    m10 = sph * st;
-    m12 = sph * ct;
-    R[0] = cps * ct - sps * m10;
-    R[1] = -sps * cph;
-    R[2] = -cps * st - sps * m12;
-    R[3] = sps * ct + cps * m10;
-    R[4] = cps * cph;
-    R[5] = -sps * st + cps * m12;
-    R[6] = cph * st;
-    R[7] = -sph;
-    R[8] = cph * ct;
-    a[0] = R[0] * f[0] + R[1] * f[1] + R[2] * f[2];   /* internal.h: qs_mat3_vec */
+    const qs_lane *f = k->m->specific_force;
+    qs_lane R[9], a[3];
+    qs_lane_rotation_from_euler(k->m->euler, R);
+    a[0] = R[0] * f[0] + R[1] * f[1] + R[2] * f[2];   /* R f (internal.h: qs_mat3_vec) */
     a[1] = R[3] * f[0] + R[4] * f[1] + R[5] * f[2];
     a[2] = R[6] * f[0] + R[7] * f[1] + R[8] * f[2];
     qs_lane_to_frame(k, a[0], a[1], k->measured);
     k->measured[2] = a[2] - k->p->model.g;
-    qs_lane_altitude_rates(k->p, k->sp, k->m->velocity[2], k->measured[2], qs_lane_splat(0),
-                           k->r);
+    qs_lane_altitude_rates(&k->p->altitude, k->sp, k->m->velocity[2], k->measured[2],
+                           qs_lane_splat(0), k->r);
 }
 
-/* ftsmc.c: eq. (26)/(41) */
+/* eq. (26)/(41): s_dot = -k1 sw(s) - k2 |s|^alpha sgn s - k3 |s|^gamma sgn s - k4 (s or y), with
+ * sw = sgn as printed or the channel's chattering remedy (the |s|^alpha, |s|^gamma terms are
+ * continuous and keep their sgn). */
 static inline qs_lane qs_lane_ftsmc_reaching_law(const qs_lane_ftsmc_channel *c, qs_lane s,
                                                  qs_lane k4_argument)
 {
@@ -441,11 +517,26 @@ static inline qs_lane qs_lane_ftsmc_reaching_law(const qs_lane_ftsmc_channel *c,
            - c->k3 * qs_lane_sig(s, c->gamma) - c->k4 * k4_argument;
 }
 
-/* ftsmc.c: qs_ftsmc_channel_update for channel `axis` (QS_X or QS_Y), eqs. (10)-(28). Returns the
- * torque; surface, error, angle_d (when want_angle_d) and the nominal acceleration out. */
-static inline qs_lane qs_lane_ftsmc_channel_torque(const qs_lane_tick *k, int axis, int want_angle_d,
-                                            qs_lane *surface, qs_lane *error, qs_lane *angle_d,
-                                            qs_lane *nominal_acceleration)
+/* One FTSMC channel at one tick, written for y/roll (axis QS_Y); x/pitch (QS_X) is the same with
+ * sign = -1 (eq. 1) and theta. With the tracking error eps = y - y_d and the reference's
+ * derivatives y_d^(i):
+ *   a      = sign (g+r) tan(phi)                          nominal y_ddot, eq. (5b)
+ *   nu     = eps_dot + k eps                              eq. (10)
+ *   E      = (a - y_d_ddot) + nu + k eps_dot  (= nu_dot + nu)            eq. (17)
+ *   E_dot  = (a_dot - y_d^(3)) + (1 + k)(a - y_d_ddot) + k eps_dot      eq. (18)
+ *   E_ddot = b tau + (F - y_d^(4)) + (1 + k)(a_dot - y_d^(3)) + k (a - y_d_ddot)   eq. (19)
+ *   s      = E_dot + beta E                               eq. (23)
+ *   tau    = (reaching law - beta E_dot - [E_ddot - b tau]) / b          eq. (28)
+ * with a_dot = sign (r_dot tan(phi) + (g+r) sec^2(phi) phi_dot) (y^(3), eq. 21),
+ * F = sign (r_ddot tan(phi) + 2 r_dot sec^2(phi) phi_dot + 2 (g+r) sec^2(phi) tan(phi) phi_dot^2)
+ * and b = sign (g+r) sec^2(phi). For a constant set-point the y_d^(i) are zeros and this is the
+ * set-point law operation for operation. Where the acceleration is measured or observed, a is
+ * replaced by the measurement, or has the observer's d_hat added, in E, E_dot and E_ddot, and the
+ * observer's estimate of the disturbance's rate is added to a_dot; otherwise a_dot and F stay the
+ * model's (the disturbance is taken as slow). The printed pitch form is eq. (42) as printed:
+ * cos^2(phi) and -e_dot_x. The desired angle of eq. (16), a diagnostic, only when want_angle_d. */
+static inline void qs_lane_ftsmc_channel_update(const qs_lane_tick *k, int axis,
+                                                int want_angle_d, qs_lane_ftsmc_outputs *out)
 {
     const qs_lane_law_params *p = k->p;
     const int is_y = axis == QS_Y;
@@ -471,12 +562,12 @@ static inline qs_lane qs_lane_ftsmc_channel_torque(const qs_lane_tick *k, int ax
     qs_lane nu, e, e_dot, s, e_ddot_free, reaching, accel_error, jerk_error;
 
     switch (p->ftsmc.disturbance_model) {
-    case QS_DISTURBANCE_FEEDFORWARD:
+    case QS_DISTURBANCE_FEEDFORWARD: /* exact: y_ddot = a + Gamma, y_dddd gains b Gamma_phi */
         accel += k->gamma[0][axis];
         jerk += k->gamma[1][axis];
         snap_free += k->gamma[2][axis] + b * k->gamma[0][angle_index];
         break;
-    case QS_DISTURBANCE_PRINTED:
+    case QS_DISTURBANCE_PRINTED: /* eqs. (17)-(19) and the bracket of (28) as printed */
         accel += k->gamma[0][axis];
         jerk += k->gamma[1][axis];
         snap_free += k->gamma[2][axis] + k->gamma[0][angle_index];
@@ -484,7 +575,7 @@ static inline qs_lane qs_lane_ftsmc_channel_torque(const qs_lane_tick *k, int ax
     default:
         break;
     }
-    *nominal_acceleration = accel;
+    out->nominal_acceleration = accel;
     if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
         accel = k->measured[axis];
     else if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER) {
@@ -504,15 +595,23 @@ static inline qs_lane qs_lane_ftsmc_channel_torque(const qs_lane_tick *k, int ax
     s = e_dot + c->beta * e;
     e_ddot_free = (snap_free - k->reference[2][axis]) + (1 + kk) * jerk_error + kk * accel_error;
     reaching = qs_lane_ftsmc_reaching_law(c, s, p->ftsmc.k4_on_position ? k->position[axis] : s);
-    *surface = s;
-    *error = e;
-    *angle_d = qs_lane_splat(0);
-    if (want_angle_d)
-        *angle_d = qs_lane_atan((-nu - kk * ev + k->reference[0][axis]) / (sign * gr));
-    return (reaching - beta_damping * e_dot - e_ddot_free) / b;
+    out->torque = (reaching - beta_damping * e_dot - e_ddot_free) / b;
+    out->surface = s;
+    out->error = e;
+    out->error_dot = e_dot;
+    out->error_ddot_free = e_ddot_free;
+    out->torque_gain = b;
+    out->angle_d = qs_lane_splat(0);
+    if (want_angle_d)   /* eq. (16) */
+        out->angle_d = qs_lane_atan((-nu - kk * ev + k->reference[0][axis]) / (sign * gr));
 }
 
-/* ntsmc.c: eqs. (44), (46), the bracket of the law */
+/* eqs. (44), (46): for e_ddot = f + b v + disturbance, the law
+ *   v = -(1/b) (f + beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sgn(s)),
+ *   s = e + sig^(p/q)(e_dot) / beta.
+ * This returns the bracket beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sw(s) without f and b,
+ * sw = sgn as printed, or the loop's chattering remedy sat(s / phi) or tanh(s / phi).
+ * Powers are sign-preserving; p/q = 5/3 takes one cube root for both. */
 static inline qs_lane qs_lane_ntsmc_virtual_input(const qs_lane_ntsmc_loop *loop, qs_lane e,
                                                   qs_lane e_dot, qs_lane l_g, qs_lane *surface)
 {
@@ -521,12 +620,12 @@ static inline qs_lane qs_lane_ntsmc_virtual_input(const qs_lane_ntsmc_loop *loop
     const qs_lane_mask thirds = qs_lane_abs(ratio - QS_R(5.0) / 3) < QS_R(1e-12);
     const qs_lane zero = qs_lane_splat(0);
     qs_lane power = zero, complement = zero, s;
-    if (qs_lane_any(thirds)) {   /* one cbrt for both powers */
+    if (qs_lane_any(thirds)) {
         const qs_lane c = qs_lane_cbrt(magnitude);
         power = magnitude * c * c;
         complement = c;
     }
-    if (qs_lane_any(~thirds)) {
+    if (qs_lane_any(qs_lane_mask_not(thirds))) {
         power = qs_lane_select(thirds, power, qs_lane_pow_nonneg(magnitude, ratio));
         complement = qs_lane_select(thirds, complement, qs_lane_pow_nonneg(magnitude, 2 - ratio));
     }
@@ -539,13 +638,20 @@ static inline qs_lane qs_lane_ntsmc_virtual_input(const qs_lane_ntsmc_loop *loop
            + (l_g + loop->eta) * qs_lane_switch(&loop->switching, s);
 }
 
+/* l_g of an NTSMC loop: its bound, or the channel's disturbance at t (literal Table 1). */
 static inline qs_lane qs_lane_ntsmc_lg(const qs_lane_tick *k, const qs_lane_ntsmc_loop *loop,
                                        int channel)
 {
     return k->p->ntsmc.lg_mode == QS_LG_DISTURBANCE ? k->lg_gamma[channel] : loop->l_g;
 }
 
-/* paper_laws.c: the NTSMC channel, outer loop eq. (51), command filter, inner loop eq. (56) */
+/* One NTSMC horizontal channel: outer loop eq. (51) on e = p_d - p (Feng's sign) under the
+ * small-angle model p_ddot ~ sign g angle with the reference's acceleration as feed-forward,
+ *   p_ddot wanted = p_d_ddot + beta (q/p) sig^(2-p/q)(e_dot) + (l_g + eta) sw(s) - Gamma,
+ * then the inner loop eq. (56) on e_angle = angle_c - angle. Between them, where its bandwidth
+ * omega > 0, the critically damped command filter c_ddot = w^2 (command - c) - 2 w c_dot gives
+ * the inner loop the command, its rate and its acceleration, then advances exactly over dt with
+ * the command held (with d = c - command: d(t) = (d0 + (d0_dot + w d0) t) exp(-w t)). */
 static inline qs_lane qs_lane_ntsmc_channel(const qs_lane_tick *k, qs_lane_law_memory *memory,
                                             qs_real dt, int axis, qs_lane diag[12])
 {
@@ -554,9 +660,8 @@ static inline qs_lane qs_lane_ntsmc_channel(const qs_lane_tick *k, qs_lane_law_m
     const qs_lane_ntsmc_loop *outer = is_y ? &p->ntsmc.y : &p->ntsmc.x;
     const qs_lane_ntsmc_loop *inner = is_y ? &p->ntsmc.phi : &p->ntsmc.theta;
     const int angle_index = is_y ? QS_PHI : QS_THETA;
-    const int angle = angle_index - QS_THETA;
-    const qs_real sign = is_y ? 1 : -1;
-    const qs_lane g = p->model.g;
+    const int angle = angle_index - QS_THETA;     /* index into euler[] */
+    const qs_real sign = is_y ? 1 : -1;           /* y_ddot ~ +g phi, x_ddot ~ -g theta */
     const qs_lane_measurement *m = k->m;
     qs_lane *filter = is_y ? memory->phi_filter : memory->theta_filter;
     const qs_lane e = -k->error[axis];
@@ -568,32 +673,31 @@ static inline qs_lane qs_lane_ntsmc_channel(const qs_lane_tick *k, qs_lane_law_m
     bracket = qs_lane_ntsmc_virtual_input(outer, e, e_dot, qs_lane_ntsmc_lg(k, outer, axis),
                                           &s_outer);
     accel_d = bracket - k->gamma[0][axis] + k->reference[0][axis];
-    angle_d = accel_d / (sign * g);
+    angle_d = accel_d / (sign * p->model.g);
     command[0] = angle_d;
     command[1] = command[2] = qs_lane_splat(0);
     if (qs_lane_any(filtered)) {
-        qs_lane start = filter[0], d0, v0, bb, next0, next1;
         const qs_lane_mask stale = filtered & ((memory->filter_omega != omega)
                                                | (memory->filter_dt != dt));
-        if (!memory->initialised)
-            start = qs_lane_select(filtered, angle_d, filter[0]);
+        const qs_lane start = memory->initialised ? filter[0]
+                                                  : qs_lane_select(filtered, angle_d, filter[0]);
+        const qs_lane d0 = start - angle_d;
+        const qs_lane v0 = filter[1];
+        qs_lane bb;
         if (qs_lane_any(stale)) {
             memory->filter_decay = qs_lane_select(stale, qs_lane_exp(-omega * dt),
                                                   memory->filter_decay);
             memory->filter_omega = qs_lane_select(stale, omega, memory->filter_omega);
             memory->filter_dt = qs_lane_select(stale, qs_lane_splat(dt), memory->filter_dt);
         }
-        /* paper_laws.c: command_filter */
-        d0 = start - angle_d;
-        v0 = filter[1];
         bb = v0 + omega * d0;
         command[0] = qs_lane_select(filtered, start, command[0]);
-        command[1] = qs_lane_select(filtered, filter[1], command[1]);
+        command[1] = qs_lane_select(filtered, v0, command[1]);
         command[2] = qs_lane_select(filtered, -omega * omega * d0 - 2 * omega * v0, command[2]);
-        next0 = angle_d + (d0 + bb * dt) * memory->filter_decay;
-        next1 = (bb - omega * (d0 + bb * dt)) * memory->filter_decay;
-        filter[0] = qs_lane_select(filtered, next0, filter[0]);
-        filter[1] = qs_lane_select(filtered, next1, filter[1]);
+        filter[0] = qs_lane_select(filtered, angle_d + (d0 + bb * dt) * memory->filter_decay,
+                                   filter[0]);
+        filter[1] = qs_lane_select(filtered, (bb - omega * (d0 + bb * dt)) * memory->filter_decay,
+                                   filter[1]);
     }
     bracket = qs_lane_ntsmc_virtual_input(inner, command[0] - m->euler[angle],
                                           command[1] - m->euler_rate[angle],
@@ -606,14 +710,31 @@ static inline qs_lane qs_lane_ntsmc_channel(const qs_lane_tick *k, qs_lane_law_m
     return torque;
 }
 
-/* paper_laws.c: observer_estimate (the observer's coefficients computed lane by lane where a
- * lane's bandwidth or step changed) and observer_advance */
+/* One step of the FTSMC's observer x' = Phi x + (Psi e1) a + (Psi L) v over its exact
+ * discretisation `coefficients` (Phi row-major, Psi e1, Psi L: qs_ftsmc_observer_coefficients). */
+static inline void qs_lane_observer_update(const qs_lane coefficients[15], qs_lane state[3],
+                                           qs_lane acceleration, qs_lane velocity)
+{
+    const qs_lane *c = coefficients;
+    qs_lane next[3];
+    int i;
+    for (i = 0; i < 3; ++i)
+        next[i] = c[3 * i] * state[0] + c[3 * i + 1] * state[1] + c[3 * i + 2] * state[2]
+                  + c[9 + i] * acceleration + c[12 + i] * velocity;
+    for (i = 0; i < 3; ++i)
+        state[i] = next[i];
+}
+
+/* The FTSMC's observer before the channels: (re)start it (v_hat = v, no disturbance), its
+ * coefficients for the lanes whose bandwidth or step changed, hand the channels its estimates of
+ * the disturbance and of its rate, and give r_dot and r_ddot the observed z_ddot = r + d_hat_z and
+ * z^(3) = r_dot + delta_hat_z. */
 static inline void qs_lane_observer_estimate(qs_lane_tick *k, qs_lane_law_memory *memory,
                                              qs_real dt)
 {
     const qs_lane omega = k->p->ftsmc.observer_bandwidth;
     const qs_lane_mask stale = (memory->observer_omega != omega) | (memory->observer_dt != dt);
-    int i, j, lane;
+    int i, lane;
     if (!memory->initialised)
         for (i = 0; i < 3; ++i) {
             memory->observer[i][0] = k->m->velocity[i];
@@ -625,8 +746,8 @@ static inline void qs_lane_observer_estimate(qs_lane_tick *k, qs_lane_law_memory
             if (!qs_lane_mask_get(stale, lane))
                 continue;
             qs_ftsmc_observer_coefficients(qs_lane_get(omega, lane), dt, c);
-            for (j = 0; j < 15; ++j)
-                qs_lane_set(&memory->observer_step[j], lane, c[j]);
+            for (i = 0; i < 15; ++i)
+                qs_lane_set(&memory->observer_step[i], lane, c[i]);
             qs_lane_set(&memory->observer_omega, lane, qs_lane_get(omega, lane));
             qs_lane_set(&memory->observer_dt, lane, dt);
         }
@@ -634,90 +755,146 @@ static inline void qs_lane_observer_estimate(qs_lane_tick *k, qs_lane_law_memory
     qs_lane_to_frame(k, memory->observer[0][2], memory->observer[1][2], k->estimate_rate);
     k->estimate[2] = memory->observer[2][1];
     k->estimate_rate[2] = memory->observer[2][2];
-    qs_lane_altitude_rates(k->p, k->sp, k->m->velocity[2], k->r[0] + memory->observer[2][1],
-                           memory->observer[2][2], k->r);
+    qs_lane_altitude_rates(&k->p->altitude, k->sp, k->m->velocity[2],
+                           k->r[0] + memory->observer[2][1], memory->observer[2][2], k->r);
 }
 
+/* ... and after them: advance it over the tick with the nominal acceleration in the world
+ * (horizontal: the channels' model; vertical: r, eq. 5c). */
 static inline void qs_lane_observer_advance(const qs_lane_tick *k, qs_lane_law_memory *memory,
                                             const qs_lane nominal[2], qs_lane r)
 {
-    const qs_lane *c = memory->observer_step;
     qs_lane world[2];
-    int i, j;
+    int i;
     qs_lane_to_world(k, nominal, world);
-    for (i = 0; i < 3; ++i) {   /* ftsmc.c: qs_ftsmc_observer_update */
-        qs_lane *state = memory->observer[i];
-        const qs_lane acceleration = i < 2 ? world[i] : r;
-        const qs_lane velocity = k->m->velocity[i];
-        qs_lane next[3];
-        for (j = 0; j < 3; ++j)
-            next[j] = c[3 * j] * state[0] + c[3 * j + 1] * state[1] + c[3 * j + 2] * state[2]
-                      + c[9 + j] * acceleration + c[12 + j] * velocity;
-        for (j = 0; j < 3; ++j)
-            state[j] = next[j];
-    }
+    for (i = 0; i < 3; ++i)
+        qs_lane_observer_update(memory->observer_step, memory->observer[i],
+                                i < 2 ? world[i] : r, k->m->velocity[i]);
 }
 
-/* One tick of the paper's controller (qs_ftsmc_update / qs_ntsmc_update after the domain check
- * of qs_controller_update_split): the command, the diagnostics (all 12 written, as the scalar
- * laws write them) and the status lane by lane (QS_OK, or QS_DOMAIN_THRUST where g + r <= 0:
- * there the horizontal torques are 0 and the diagnostics those written before the channels). */
-static inline void qs_lane_paper_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
-                                        qs_real t, qs_real dt, const qs_lane_measurement *m,
-                                        const qs_lane_setpoint *sp, int want_diag,
+/* How many derivatives of the known disturbances a law reads (0: none). */
+static inline int qs_lane_gamma_orders(const qs_lane_law_params *p)
+{
+    if (p->kind == QS_CONTROLLER_NTSMC)
+        return p->ntsmc.disturbance_model == QS_DISTURBANCE_FEEDFORWARD ? 1 : 0;
+    return p->ftsmc.disturbance_model == QS_DISTURBANCE_UNKNOWN ? 0 : 3;
+}
+
+/* What both of the paper's laws share at a tick, for measurements inside the laws' domain
+ * |theta|, |phi| < pi/2 (qs_controller_update_split checks it): the frame, errors and known
+ * disturbances (qs_lane_tick_init), the thrust of eq. (2) with the altitude law (3), the yaw
+ * torque of eq. (4), the diagnostics zeroed then r, r_dot, r_ddot and s_psi, and the status lane
+ * by lane: QS_OK, or QS_DOMAIN_THRUST where g + r <= 0, which eq. (2) cannot hold. Returns 0 when
+ * every lane is there (the horizontal torques are then 0 and the channels are not to run). */
+typedef struct {
+    qs_lane_mask no_thrust;
+    int some_fail;
+    qs_lane early[12];   /* the diagnostics before the channels, where some lane fails */
+} qs_lane_thrust_domain;
+
+static inline int qs_lane_paper_prefix(qs_lane_tick *k, const qs_lane_law_params *p,
+                                       qs_real t_whole, qs_real t_fraction,
+                                       const qs_lane_measurement *m, const qs_lane_setpoint *sp,
+                                       int frame, qs_lane_command *command, qs_lane diag[12],
+                                       int status[QS_W], qs_lane_thrust_domain *domain)
+{
+    const qs_lane zero = qs_lane_splat(0);
+    int i, lane;
+    command->kind = QS_COMMAND_EULER;
+    for (i = 0; i < 12; ++i)
+        diag[i] = zero;
+    qs_lane_tick_init(k, p, m, sp, t_whole, t_fraction, frame, qs_lane_gamma_orders(p));
+    qs_lane_altitude_law(&p->altitude, sp, m->position[2], m->velocity[2], k->r);
+    diag[QS_DIAG_R] = k->r[0];
+    diag[QS_DIAG_R_DOT] = k->r[1];
+    diag[QS_DIAG_R_DDOT] = k->r[2];
+    command->thrust = p->model.mass * (p->model.g + k->r[0]) / (k->trig[1] * k->trig[3]);
+    command->torque[2] = qs_lane_yaw_torque(&p->yaw, sp, m->euler[2], m->euler_rate[2],
+                                            &diag[QS_DIAG_S_PSI]);
+    domain->no_thrust = p->model.g + k->r[0] <= 0;
+    for (lane = 0; lane < QS_W; ++lane)
+        status[lane] = qs_lane_mask_get(domain->no_thrust, lane) ? QS_DOMAIN_THRUST : QS_OK;
+    if (!qs_lane_any(qs_lane_mask_not(domain->no_thrust))) {
+        command->torque[0] = command->torque[1] = zero;
+        return 0;
+    }
+    domain->some_fail = qs_lane_any(domain->no_thrust);
+    if (domain->some_fail)
+        for (i = 0; i < 12; ++i)
+            domain->early[i] = diag[i];
+    return 1;
+}
+
+/* ... and after the channels: zero torques and the early diagnostics where g + r <= 0. */
+static inline void qs_lane_paper_suffix(const qs_lane_thrust_domain *domain,
+                                        qs_lane_command *command, qs_lane diag[12])
+{
+    int i;
+    if (!domain->some_fail)
+        return;
+    for (i = 0; i < 2; ++i)
+        command->torque[i] = qs_lane_select(domain->no_thrust, qs_lane_splat(0),
+                                            command->torque[i]);
+    for (i = 0; i < 12; ++i)
+        diag[i] = qs_lane_select(domain->no_thrust, domain->early[i], diag[i]);
+}
+
+/* The paper's FTSMC controller: altitude, yaw and the FTSMC on both horizontal channels, with the
+ * nominal, measured or observed acceleration; the desired angles of eq. (16) only when
+ * want_diag. */
+static inline void qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
+                                        qs_real t_whole, qs_real t_fraction, qs_real dt,
+                                        const qs_lane_measurement *m, const qs_lane_setpoint *sp,
+                                        int want_diag, qs_lane_command *command,
+                                        qs_lane diag[12], int status[QS_W])
+{
+    qs_lane_tick k;
+    qs_lane_thrust_domain domain;
+    qs_lane_ftsmc_outputs out;
+    qs_lane nominal[2];
+    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ftsmc.frame, command, diag,
+                              status, &domain))
+        return;
+    if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
+        qs_lane_measured_acceleration(&k);
+    else if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER)
+        qs_lane_observer_estimate(&k, memory, dt);
+    qs_lane_ftsmc_channel_update(&k, QS_Y, want_diag, &out);
+    command->torque[1] = out.torque;
+    nominal[1] = out.nominal_acceleration;
+    diag[QS_DIAG_S_Y] = out.surface;
+    diag[QS_DIAG_E_Y] = out.error;
+    diag[QS_DIAG_PHI_D] = out.angle_d;
+    qs_lane_ftsmc_channel_update(&k, QS_X, want_diag, &out);
+    command->torque[0] = out.torque;
+    nominal[0] = out.nominal_acceleration;
+    diag[QS_DIAG_S_X] = out.surface;
+    diag[QS_DIAG_E_X] = out.error;
+    diag[QS_DIAG_THETA_D] = out.angle_d;
+    if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER)
+        qs_lane_observer_advance(&k, memory, nominal, k.r[0]);
+    diag[QS_DIAG_R_DOT] = k.r[1];   /* as the FTSMC used them */
+    diag[QS_DIAG_R_DDOT] = k.r[2];
+    memory->initialised = 1;
+    qs_lane_paper_suffix(&domain, command, diag);
+}
+
+/* The paper's NTSMC controller: altitude, yaw and the NTSMC cascade on both horizontal channels. */
+static inline void qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
+                                        qs_real t_whole, qs_real t_fraction, qs_real dt,
+                                        const qs_lane_measurement *m, const qs_lane_setpoint *sp,
                                         qs_lane_command *command, qs_lane diag[12],
                                         int status[QS_W])
 {
-    const int ftsmc = p->kind == QS_CONTROLLER_FTSMC;
-    const int frame = ftsmc ? p->ftsmc.frame : p->ntsmc.frame;
-    const int orders = ftsmc ? (p->ftsmc.disturbance_model == QS_DISTURBANCE_UNKNOWN ? 0 : 3)
-                             : (p->ntsmc.disturbance_model == QS_DISTURBANCE_FEEDFORWARD ? 1 : 0);
-    const qs_lane zero = qs_lane_splat(0);
     qs_lane_tick k;
-    qs_lane_mask no_thrust;
-    qs_lane early[12];
-    int i, lane;
-
-    for (i = 0; i < 12; ++i)
-        diag[i] = zero;
-    qs_lane_tick_init(&k, p, m, sp, t, 0, frame, orders);
-    qs_lane_altitude_law(p, sp, m->position[2], m->velocity[2], k.r);
-    diag[QS_DIAG_R] = k.r[0];
-    diag[QS_DIAG_R_DOT] = k.r[1];
-    diag[QS_DIAG_R_DDOT] = k.r[2];
-    command->thrust = p->model.mass * (p->model.g + k.r[0]) / (k.trig[1] * k.trig[3]);
-    command->torque[2] = qs_lane_yaw_torque(p, sp, m->euler[2], m->euler_rate[2],
-                                            &diag[QS_DIAG_S_PSI]);
-    no_thrust = p->model.g + k.r[0] <= 0;
-    for (i = 0; i < 12; ++i)
-        early[i] = diag[i];
-    if (ftsmc) {
-        qs_lane nominal[2], angle_d;
-        if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
-            qs_lane_measured_acceleration(&k);
-        else if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER)
-            qs_lane_observer_estimate(&k, memory, dt);
-        command->torque[1] = qs_lane_ftsmc_channel_torque(&k, QS_Y, want_diag, &diag[QS_DIAG_S_Y],
-                                                   &diag[QS_DIAG_E_Y], &angle_d, &nominal[1]);
-        diag[QS_DIAG_PHI_D] = angle_d;
-        command->torque[0] = qs_lane_ftsmc_channel_torque(&k, QS_X, want_diag, &diag[QS_DIAG_S_X],
-                                                   &diag[QS_DIAG_E_X], &angle_d, &nominal[0]);
-        diag[QS_DIAG_THETA_D] = angle_d;
-        if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER)
-            qs_lane_observer_advance(&k, memory, nominal, k.r[0]);
-        diag[QS_DIAG_R_DOT] = k.r[1];
-        diag[QS_DIAG_R_DDOT] = k.r[2];
-    } else {
-        command->torque[1] = qs_lane_ntsmc_channel(&k, memory, dt, QS_Y, diag);
-        command->torque[0] = qs_lane_ntsmc_channel(&k, memory, dt, QS_X, diag);
-    }
+    qs_lane_thrust_domain domain;
+    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ntsmc.frame, command, diag,
+                              status, &domain))
+        return;
+    command->torque[1] = qs_lane_ntsmc_channel(&k, memory, dt, QS_Y, diag);
+    command->torque[0] = qs_lane_ntsmc_channel(&k, memory, dt, QS_X, diag);
     memory->initialised = 1;
-    for (i = 0; i < 2; ++i)
-        command->torque[i] = qs_lane_select(no_thrust, zero, command->torque[i]);
-    for (i = 0; i < 12; ++i)
-        diag[i] = qs_lane_select(no_thrust, early[i], diag[i]);
-    for (lane = 0; lane < QS_W; ++lane)
-        status[lane] = qs_lane_mask_get(no_thrust, lane) ? QS_DOMAIN_THRUST : QS_OK;
+    qs_lane_paper_suffix(&domain, command, diag);
 }
 
 #endif /* QUADSMC_PAPER_LAWS_LANE_H */
