@@ -8,7 +8,7 @@ import statistics
 import time
 from typing import Any, Callable, Dict, Optional, Sequence
 
-from . import __version__, core
+from . import __version__, core, isa
 from ._core import ffi, lib
 from .scenario import load_scenario
 
@@ -58,18 +58,21 @@ def single_run(repeats: int = 20, controller: str = "ftsmc", record_every: int =
             "ns_per_step": 1e9 * median / max(int(steps), 1)}
 
 
-def batch(runs: int, threads: int, scenario: str = "paper",
-          controller: str = "ftsmc") -> Dict[str, Any]:
-    """`runs` copies of a scenario through qs_batch_run on `threads` threads, metrics only."""
+def batch(runs: int, threads: int, scenario: str = "paper", controller: str = "ftsmc",
+          level: Optional[isa.Level] = None) -> Dict[str, Any]:
+    """`runs` copies of a scenario through qs_batch_run_isa on `threads` threads at an ISA level
+    (default: quadsmc.isa.chosen()), metrics only."""
+    used = isa.chosen() if level is None else level
     scenarios = core.to_c_array([load_scenario(scenario)] * runs, controller)
     summaries = ffi.new("qs_run_summary[]", runs)
     start = time.perf_counter()
-    lib.qs_batch_run(scenarios, runs, threads, ffi.NULL, 0, 0, summaries, ffi.NULL)
+    _, in_lanes = isa.batch_run(scenarios, runs, threads, summaries, at=used)
     seconds = time.perf_counter() - start
     steps = sum(summaries[i].n_steps for i in range(runs))
     return {"scenario": scenario, "controller": controller, "runs": runs, "threads": threads,
             "seconds": seconds, "vehicle_steps_per_s": steps / seconds,
-            "vehicle_steps_per_s_per_thread": steps / seconds / threads}
+            "vehicle_steps_per_s_per_thread": steps / seconds / threads,
+            "isa": used.name, "lane_width": used.width, "flights_in_lanes": in_lanes}
 
 
 # Each controller's cost per plant step, flown on the rigid body where every one of them flies
@@ -77,6 +80,8 @@ def batch(runs: int, threads: int, scenario: str = "paper",
 # plants the figures of the README quote.
 CONTROLLER_SCENARIO = "paper-crazyflie"
 RECORDED = (("paper", "ftsmc"), ("crazyflie-circle", "se3"))
+# The batch measured at every ISA level the processor has, side by side, on one thread.
+LEVELS_BATCH = ("paper", "ftsmc")
 
 
 def run_bench(sizes: Sequence[int] = (1000, 10000), threads: int = 0,
@@ -84,7 +89,11 @@ def run_bench(sizes: Sequence[int] = (1000, 10000), threads: int = 0,
     """The measurements; `log` hears what is being measured before each one starts."""
     from .controllers import CONTROLLER_NAMES
     log = log or (lambda message: None)
+    used = isa.chosen()
     threads = threads or os.cpu_count() or 1
+    log(f"bench: batches fly at ISA level {used.describe()} ({isa.ENV} "
+        f"{'unset: the best' if not os.environ.get(isa.ENV, '').strip() else 'forces it'}); "
+        f"this processor has: {', '.join(level.name for level in isa.available())}")
     recorded = []
     for scenario, controller in RECORDED:
         sc = load_scenario(scenario)
@@ -102,10 +111,19 @@ def run_bench(sizes: Sequence[int] = (1000, 10000), threads: int = 0,
             steps = load_scenario(scenario).sim.duration * 1000.0 * n
             log(f"bench: measuring a batch of {n} {scenario} runs ({controller}) on {threads} "
                 f"thread(s), metrics only ({steps:.3g} plant steps)")
-            batches.append(batch(n, threads, scenario, controller))
+            batches.append(batch(n, threads, scenario, controller, used))
             log(f"bench:   {batches[-1]['seconds']:.2f} s")
-    return {"machine": machine(), "single_run": recorded[0], "recorded": recorded,
-            "controllers": controllers, "batches": batches}
+    scenario, controller = LEVELS_BATCH
+    n = min(sizes)
+    levels = []
+    for level in isa.available():
+        log(f"bench: measuring a batch of {n} {scenario} runs ({controller}) at {level.name} "
+            f"({level.width} lane{'s' if level.width > 1 else ''}) on 1 thread, metrics only")
+        levels.append(batch(n, 1, scenario, controller, level))
+        log(f"bench:   {levels[-1]['seconds']:.2f} s")
+    return {"machine": machine(), "isa": used.name, "lane_width": used.width,
+            "single_run": recorded[0], "recorded": recorded, "controllers": controllers,
+            "batches": batches, "levels": levels}
 
 
 def format_bench(result: Dict[str, Any]) -> str:
@@ -122,9 +140,24 @@ def format_bench(result: Dict[str, Any]) -> str:
                      f"({s['steps_per_s'] / 1e6:.2f} M steps/s)")
     for b in result["batches"]:
         lines.append(f"batch of {b['runs']} {b['scenario']} runs ({b['controller']}) on "
-                     f"{b['threads']} threads (metrics only): {b['seconds']:.2f} s, "
+                     f"{b['threads']} threads (metrics only, {b['isa']}): {b['seconds']:.2f} s, "
                      f"{b['vehicle_steps_per_s'] / 1e6:.2f} M vehicle-steps/s "
-                     f"({b['vehicle_steps_per_s_per_thread'] / 1e6:.2f} M per thread)")
+                     f"({b['vehicle_steps_per_s_per_thread'] / 1e6:.2f} M per thread; "
+                     f"{b['flights_in_lanes']} of {b['runs']} in lanes)")
+    levels = result.get("levels") or []
+    if levels:
+        first = levels[0]
+        lines.append(f"ISA levels (batch of {first['runs']} {first['scenario']} runs, "
+                     f"{first['controller']}, 1 thread, metrics only; batches above at "
+                     f"{result['isa']}):")
+        lines.append(f"  {'level':8s} {'lanes':>5s} {'M vehicle-steps/s':>18s} {'x scalar':>9s} "
+                     f"{'in lanes':>9s}")
+        scalar = next((v for v in levels if v["isa"] == "scalar"), first)
+        for v in levels:
+            lines.append(f"  {v['isa']:8s} {v['lane_width']:5d} "
+                         f"{v['vehicle_steps_per_s'] / 1e6:18.2f} "
+                         f"{v['vehicle_steps_per_s'] / scalar['vehicle_steps_per_s']:9.2f} "
+                         f"{v['flights_in_lanes']:>9d}")
     return "\n".join(lines)
 def main_bench(as_json: bool, sizes: Sequence[int], threads: int,
                log: Optional[Callable[[str], None]] = None) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
+from .. import isa
 from ..montecarlo import Interrupted, run_montecarlo
 from ..montecarlo.cluster import parse_scheduler
 from ..montecarlo.engine import (check_chunk_memory, check_controllers, check_merge_memory,
@@ -43,6 +44,7 @@ def run_compare(controllers: Sequence[str], scenarios: Sequence["str | Scenario"
     controllers = list(controllers)
     _check_names(controllers, scenarios)
     check_source(gains)
+    isa.chosen()   # an unknown or unavailable QUADSMC_ISA is refused before any work
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or not 1 <= workers <= 256):
         raise ScenarioError(f"--workers = {workers!r}: must be an integer from 1 to 256")

@@ -16,7 +16,7 @@ import os
 import threading
 from typing import Callable, Optional, Sequence
 
-from .. import __version__
+from .. import __version__, isa
 from .._core import ffi
 from ..progress import Progress
 from ..scenario import Scenario, ScenarioError, load_scenario
@@ -105,6 +105,7 @@ def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: st
     if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256:
         raise ScenarioError(f"--workers = {workers!r}: must be an integer from 1 to 256")
     check_out_dir(out_dir)
+    used = isa.chosen()   # an unknown or unavailable QUADSMC_ISA is refused before any work
     if scheduler is not None:
         parse_scheduler(scheduler)
     check_merge_memory(spec, None)   # a lower bound, before the runs are checked
@@ -120,14 +121,15 @@ def run_montecarlo(scenario: "str | Scenario", runs: int, seed: int, out_dir: st
         with writing(out_dir):
             os.makedirs(out_dir, exist_ok=True)
         with locked(out_dir):
-            return _run(out_dir, spec, base, layout, draws, workers, client, scheduler, log)
+            return _run(out_dir, spec, base, layout, draws, workers, client, scheduler, log,
+                        used)
     finally:
         if client is not None:
             client.close()
 
 
 def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, workers: int,
-         client, scheduler: Optional[str], log: Callable[[str], None]) -> dict:
+         client, scheduler: Optional[str], log: Callable[[str], None], used: isa.Level) -> dict:
     missing = prepare(out_dir, spec, layout, log)
     if len(missing) < spec.chunks:
         log(f"resuming: {spec.chunks - len(missing)} of {spec.chunks} chunks already done")
@@ -135,7 +137,10 @@ def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, 
     todo = sum(len(spec.chunk_runs(c)) for c in missing)
     chunks_dir = os.path.join(out_dir, "chunks")
     try:
-        with Progress(todo, "runs", LABEL) as progress:
+        # the level is said on stderr with the progress (never in the outputs: they are the same
+        # bits at every level); on a cluster each worker chooses its own
+        label = LABEL if client is not None else f"{LABEL} ({used.describe()})"
+        with Progress(todo, "runs", label) as progress:
             if client is not None:
                 def save(chunk, result):
                     save_chunk(out_dir, chunk, result, len(saved), spec.chunks)

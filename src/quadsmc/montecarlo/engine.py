@@ -16,7 +16,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .. import core
+from .. import core, isa
 from .._core import ffi, lib
 from ..limits import MEMORY_SHARE, available_memory, check_memory, human_bytes
 from ..scenario import Scenario, ScenarioError, load_scenario, scenario_to_toml, with_values
@@ -27,7 +27,7 @@ ENVELOPE_HZ = 5.0      # x, y, z kept at about this rate for envelope.png
 ENVELOPE_COLUMNS = (1, 2, 3)   # x, y, z in a record
 AXES = ("x", "y", "z", "psi")
 CONTROLS = ("u", "tau_theta", "tau_phi", "tau_psi")
-BATCH_CANCELLED = -2   # qs_batch_run: the cancel flag stopped the batch
+BATCH_CANCELLED = -2   # qs_batch_run_isa: the cancel flag stopped the batch
 TRAJECTORY_DTYPE = np.float32
 ENVELOPE_DTYPE = np.float32
 
@@ -260,8 +260,9 @@ def check_merge_memory(spec: Spec, layout: Optional[Layout]) -> None:
 class ChunkResult:
     """Per controller: metrics[run, metric], status[run], fail_time[run], n_records[run],
     t_end[run] (the run's end: its last step, or its fail time), envelope[run, k, xyz] on the
-    layout's grid and, with --keep-trajectories, trajectories[run, k, record column]; runs, seeds
-    and identity (the run's fingerprint and the chunk index)."""
+    layout's grid, in_lanes[1] (how many of the chunk's flights flew in lanes) and, with
+    --keep-trajectories, trajectories[run, k, record column]; runs, seeds and identity (the
+    run's fingerprint and the chunk index)."""
     arrays: Dict[str, np.ndarray]
 
 
@@ -289,8 +290,11 @@ def _check_cancel(cancel) -> None:
 
 def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Layout] = None,
                   cancel=None) -> ChunkResult:
-    """One chunk: its runs for every controller through the batch core (qs_batch_run). `cancel`
-    (a cffi int*, or None) stops it between runs when set: Cancelled is raised."""
+    """One chunk: its runs for every controller through the batch core (qs_batch_run_isa at the
+    level quadsmc.isa.chosen(); the results are the same bits at every level). `cancel` (a cffi
+    int*, or None) stops it between runs when set: Cancelled is raised. in_lanes_C holds how
+    many of the chunk's flights of controller C flew in lanes (shape (1,))."""
+    used = isa.chosen()
     base = spec.base()
     layout = layout if layout is not None else plan(spec, base)
     check_chunk_memory(spec, layout)
@@ -311,15 +315,17 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
         envelope = np.full((n, layout.envelope_samples, 3), np.nan, dtype=ENVELOPE_DTYPE)
         trajectories = (np.full((n, layout.records_per_run, lib.QS_NRECORD), np.nan,
                                 dtype=TRAJECTORY_DTYPE) if spec.keep_hz else None)
+        in_lanes = 0
         for every, members in groups.items():
             _check_cancel(cancel)
             capacity = max(recordings[i].count for i in members)
             c_array = core.to_c_array([scenarios[i] for i in members], controller)
             records = np.full((len(members), capacity, lib.QS_NRECORD), np.nan)
             summaries = ffi.new("qs_run_summary[]", len(members))
-            code = lib.qs_batch_run(c_array, len(members), threads,
-                                    ffi.cast("qs_record *", ffi.from_buffer(records)), capacity,
-                                    every, summaries, cancel if cancel is not None else ffi.NULL)
+            code, lanes = isa.batch_run(c_array, len(members), threads, summaries,
+                                        ffi.cast("qs_record *", ffi.from_buffer(records)),
+                                        capacity, every, cancel, at=used)
+            in_lanes += lanes
             if code == BATCH_CANCELLED:
                 raise Cancelled()
             if code != 0:
@@ -342,6 +348,7 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
         arrays[f"n_records_{controller}"] = n_records
         arrays[f"t_end_{controller}"] = t_end
         arrays[f"envelope_{controller}"] = envelope
+        arrays[f"in_lanes_{controller}"] = np.array([in_lanes], dtype=np.int64)
         if trajectories is not None:
             arrays[f"trajectories_{controller}"] = trajectories
     arrays["runs"] = np.array(list(runs), dtype=np.int64)
@@ -364,7 +371,8 @@ def chunk_shapes(spec: Spec, layout: Layout, chunk: int) -> Dict[str, Tuple[Tupl
         shapes.update({f"metrics_{c}": ((n, len(metric_names())), "f"),
                        f"status_{c}": ((n,), "i"), f"fail_time_{c}": ((n,), "f"),
                        f"n_records_{c}": ((n,), "i"), f"t_end_{c}": ((n,), "f"),
-                       f"envelope_{c}": ((n, layout.envelope_samples, 3), "f")})
+                       f"envelope_{c}": ((n, layout.envelope_samples, 3), "f"),
+                       f"in_lanes_{c}": ((1,), "i")})
         if spec.keep_hz:
             shapes[f"trajectories_{c}"] = ((n, layout.records_per_run, lib.QS_NRECORD), "f")
     return shapes

@@ -255,8 +255,9 @@ def save_chunk(out_dir: str, chunk: int, result: ChunkResult, saved: int, total:
 
 def merge_chunks(out_dir: str, spec: Spec, layout: Layout,
                  advance: Callable[[int], None] = lambda n: None) -> Dict[str, np.ndarray]:
-    """Every run's metrics, status, fail time, end and envelope, filled chunk by chunk (one
-    chunk's arrays in memory at a time; kept trajectories are never read)."""
+    """Every run's metrics, status, fail time, end and envelope, and each chunk's count of
+    flights in lanes (in_lanes_C[chunk]), filled chunk by chunk (one chunk's arrays in memory at
+    a time; kept trajectories are never read)."""
     n, m = spec.runs, len(metric_names())
     arrays: Dict[str, np.ndarray] = {"runs": np.empty(n, dtype=np.int64),
                                      "seeds": np.empty(n, dtype=np.uint64)}
@@ -264,14 +265,18 @@ def merge_chunks(out_dir: str, spec: Spec, layout: Layout,
         arrays.update({f"metrics_{c}": np.empty((n, m)), f"status_{c}": np.empty(n, np.int64),
                        f"fail_time_{c}": np.empty(n), f"n_records_{c}": np.empty(n, np.int64),
                        f"t_end_{c}": np.empty(n),
-                       f"envelope_{c}": np.empty((n, layout.envelope_samples, 3), np.float32)})
+                       f"envelope_{c}": np.empty((n, layout.envelope_samples, 3), np.float32),
+                       f"in_lanes_{c}": np.empty(spec.chunks, np.int64)})
     for chunk in range(spec.chunks):
         runs = spec.chunk_runs(chunk)
         path = chunk_path(out_dir, chunk)
         try:
             with np.load(path) as data:
                 for key, target in arrays.items():
-                    target[runs.start:runs.stop] = data[key]
+                    if key.startswith("in_lanes_"):   # one count per chunk
+                        target[chunk:chunk + 1] = data[key]
+                    else:
+                        target[runs.start:runs.stop] = data[key]
         except Exception as exc:  # noqa: BLE001 - damaged after it was checked
             with contextlib.suppress(OSError):
                 os.unlink(path)

@@ -88,7 +88,9 @@ def _stats(values: np.ndarray) -> Dict[str, Any]:
 
 def summary(controllers: Sequence[str], arrays: Dict[str, np.ndarray],
             meta: Dict[str, Any]) -> Dict[str, Any]:
-    """Per controller: runs, domain_exits (with their causes) and included_runs (the others);
+    """Per controller: runs, flights_in_lanes (how many of them the batch core flew in SIMD
+    lanes; the others ran one by one on the scalar core, docs/lanes.md: the same count at every
+    ISA level), domain_exits (with their causes) and included_runs (the others);
     per metric over the included runs: n, missing (null: never settled, or for settling times
     not held), mean, std, p5, p50, p95 and worst (the value of largest magnitude); settling
     times also give not_held (settled by the standard definition, not held)."""
@@ -97,6 +99,8 @@ def summary(controllers: Sequence[str], arrays: Dict[str, np.ndarray],
             "settling_hold_s": SETTLING_HOLD_S,
             "settling_rule": "a settling time counts only when the band was held "
                              f"{SETTLING_HOLD_S:g} s before the run's end (t_end in runs.csv)"}
+    meta["flights"] = int(sum(arrays[f"status_{c}"].size for c in controllers))
+    meta["flights_in_lanes"] = int(sum(arrays[f"in_lanes_{c}"].sum() for c in controllers))
     out: Dict[str, Any] = {"meta": meta}
     names = metric_names()
     for controller in controllers:
@@ -107,7 +111,9 @@ def summary(controllers: Sequence[str], arrays: Dict[str, np.ndarray],
         causes: Dict[str, int] = {}
         for code in status[~ok]:
             causes[_status_text(code)] = causes.get(_status_text(code), 0) + 1
-        entry: Dict[str, Any] = {"runs": int(status.size), "domain_exits": int((~ok).sum()),
+        entry: Dict[str, Any] = {"runs": int(status.size),
+                                 "flights_in_lanes": int(arrays[f"in_lanes_{controller}"].sum()),
+                                 "domain_exits": int((~ok).sum()),
                                  "domain_exit_causes": causes, "included_runs": int(ok.sum()),
                                  "metrics": {}}
         for j, name in enumerate(names):

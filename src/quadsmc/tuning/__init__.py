@@ -20,7 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .. import core
+from .. import core, isa
 from ..limits import check_memory
 from ..montecarlo import Interrupted
 from ..montecarlo.cluster import check_worker_memory, connect, parse_scheduler
@@ -93,6 +93,7 @@ def run_tune(scenario: "str | Scenario", controller: str, runs: int, seed: int, 
     check_budget(budget, len(gains))
     check_disjoint(seed, runs, holdout_runs)
     check_out_dir(out_dir)
+    isa.chosen()   # an unknown or unavailable QUADSMC_ISA is refused before any work
     if scheduler is not None:
         parse_scheduler(scheduler)
     spec = make_spec(base, max(runs, holdout_runs), 0, [controller], (), None,
