@@ -52,13 +52,16 @@ class Progress:
 
     On a terminal: `label: [#####.....] 120/1000 runs, 35.2 runs/s, 25 s left`, redrawn in place.
     Otherwise: `label: 120/1000 runs (12 %), 35.2 runs/s, about 25 s left` every `interval`
-    seconds, and a closing `label: 1000/1000 runs in 42 s` if any line was printed."""
+    seconds, and a closing `label: 1000/1000 runs in 42 s` if any line was printed. `header`,
+    when given, is a line written once just before the first bar or line (never for quick
+    work), e.g. how the work is done."""
 
     def __init__(self, total: int, unit: str = "runs", label: str = "quadsmc",
                  stream: Optional[TextIO] = None, interval: Optional[float] = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 header: Optional[str] = None) -> None:
         self.total = max(0, int(total))
-        self.unit, self.label = unit, label
+        self.unit, self.label, self.header = unit, label, header
         self.stream = stream if stream is not None else sys.stderr
         self.interval = _interval() if interval is None else interval
         self.clock = clock
@@ -126,6 +129,8 @@ class Progress:
         width = max(10, min(40, columns - len(self.label) - len(tail) - 6))
         filled = int(width * self.done / self.total) if self.total else width
         text = f"{self.label}: [{'#' * filled}{'.' * (width - filled)}]{tail}"
+        if self.header and not self._drawn:
+            self._write(f"{self.label}: {self.header}\n")
         self._write("\r" + text[: columns - 1].ljust(columns - 1))
         self._drawn = True
         self._last = now
@@ -133,6 +138,8 @@ class Progress:
     def _line(self, now: float) -> None:
         rate, left = self._rate_and_left(now)
         percent = f" ({100 * self.done // self.total} %)" if self.total else ""
+        if self.header and not self._lines:
+            self._write(f"{self.label}: {self.header}\n")
         self._write(f"{self.label}: {self.done}/{self.total} {self.unit}{percent}"
                     + (f", {rate}, about {left} left" if rate else "") + "\n")
         self._lines += 1

@@ -139,8 +139,9 @@ def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, 
     try:
         # the level is said on stderr with the progress (never in the outputs: they are the same
         # bits at every level); on a cluster each worker chooses its own
-        label = LABEL if client is not None else f"{LABEL} ({used.describe()})"
-        with Progress(todo, "runs", label) as progress:
+        header = None if client is not None else \
+            f"batches at ISA level {used.describe()} ({isa.ENV}, docs/lanes.md)"
+        with Progress(todo, "runs", LABEL, header=header) as progress:
             if client is not None:
                 def save(chunk, result):
                     save_chunk(out_dir, chunk, result, len(saved), spec.chunks)
