@@ -6,6 +6,8 @@ from __future__ import annotations
 import csv
 import json
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -16,11 +18,17 @@ from quadsmc._core import ffi, lib
 from quadsmc.montecarlo.engine import metric_names
 from quadsmc.montecarlo.store import chunk_path
 from quadsmc.scenario import with_values
-from conftest import run_cli
 
 AVAILABLE = [level.name for level in isa.available()]
 BEST = isa.level(int(lib.qs_isa_best()))
 SUMMARY_SIZE = ffi.sizeof("qs_run_summary")
+
+
+def _cli(args, timeout=120, **env):
+    """`python -m quadsmc.cli ARGS` as a subprocess with these environment variables set."""
+    return subprocess.run([sys.executable, "-m", "quadsmc.cli", *map(str, args)],
+                          capture_output=True, text=True, env={**os.environ, **env},
+                          timeout=timeout)
 
 
 def _level_or_skip(name):
@@ -67,11 +75,7 @@ BATCHING = {
 @pytest.mark.parametrize("command", sorted(BATCHING))
 def test_an_unknown_level_is_one_line_and_exit_2(tmp_path, command):
     out = [] if command == "bench" else ["--out", str(tmp_path / "out")]
-    env = {**os.environ, isa.ENV: "bogus"}
-    import subprocess
-    import sys
-    proc = subprocess.run([sys.executable, "-m", "quadsmc.cli", *BATCHING[command], *out],
-                          capture_output=True, text=True, env=env, timeout=120)
+    proc = _cli([*BATCHING[command], *out], QUADSMC_ISA="bogus")
     assert proc.returncode == 2, proc.stderr
     _one_error_line(proc.stderr, "QUADSMC_ISA='bogus'", "not an ISA level",
                     "this processor has: " + ", ".join(AVAILABLE))
@@ -113,7 +117,7 @@ def test_a_level_the_core_refuses_is_the_one_line_error_not_a_bug(tmp_path, caps
 
 def _varied(i, base):
     """Flight i: every parameter of the flight its own (plant, initial state, reference,
-    disturbances, wind, gains of both controllers, noise, seed)."""
+    disturbances, wind, gains of every controller, noise, seed)."""
     f = 1.0 + 0.037 * i
     return with_values(base, {
         "plant.m": 1.0 * f, "plant.d_xy": 0.3 * f, "plant.d_z": 0.05 * f,
@@ -134,6 +138,9 @@ def _varied(i, base):
         "ftsmc.k_1y": 2.5 * f, "ftsmc.k_1x": 2.5 / f, "ftsmc.beta_y": 0.35 * f,
         "ftsmc.alpha_x": 1.5 * f, "ntsmc.beta_x": 1.0 * f, "ntsmc.eta_y": 1.0 / f,
         "ntsmc.beta_theta": 10.0 * f, "altitude.k_z1": 1.0 * f, "yaw.k_psi": 1.0 / f,
+        "se3.kp_position": [6.5 + 0.1 * i, 6.5, 15.0 - 0.2 * i], "se3.kd_attitude": 57.0 * f,
+        "pid.position_p": [0.95 + 0.01 * i, 0.95, 1.0], "pid.rate_p": [0.15, 0.15 * f, 0.2],
+        "sta.lambda_position": 2.0 + 0.05 * i, "sta.L_attitude": 50.0 * f,
         "noise.position_std": [0.001 * i, 0.0, 0.002 * i],
         "sim.seed": 1000 + 17 * i})
 
@@ -168,7 +175,7 @@ def _sizes(width):
     return sorted({1, max(1, width - 1), width, width + 1, 2 * width + 1})
 
 
-@pytest.mark.parametrize("controller", ["ftsmc", "ntsmc"])
+@pytest.mark.parametrize("controller", core.CONTROLLERS)
 @pytest.mark.parametrize("name", isa.NAMES)
 def test_batches_of_1_w_minus_1_w_plus_1_equal_single_flights(name, controller):
     level = _level_or_skip(name)
@@ -323,20 +330,20 @@ def test_montecarlo_runs_equal_single_flights(mc_reference, tmp_path, monkeypatc
 
 
 def test_the_level_is_said_on_stderr_with_the_progress(tmp_path):
-    import subprocess
-    import sys
     name = AVAILABLE[min(1, len(AVAILABLE) - 1)]
     level = isa.level(isa.NAMES.index(name))
-    env = {**os.environ, isa.ENV: name, "QUADSMC_PROGRESS_INTERVAL": "0.000001"}
-    proc = subprocess.run([sys.executable, "-m", "quadsmc.cli", *MC_ARGS, "--out",
-                           str(tmp_path / "mc")], capture_output=True, text=True, env=env,
-                          timeout=120)
+    proc = _cli([*MC_ARGS, "--out", tmp_path / "mc"], QUADSMC_ISA=name,
+                QUADSMC_PROGRESS_INTERVAL="0.000001")
     assert proc.returncode == 0, proc.stderr
     lines = proc.stderr.splitlines()
     assert lines[0] == f"quadsmc montecarlo: batches at ISA level {level.describe()} " \
         "(QUADSMC_ISA, docs/lanes.md)", proc.stderr
     assert lines[1].startswith("quadsmc montecarlo: 1/2 runs (50 %)"), proc.stderr
     assert "quadsmc montecarlo: 2/2 runs in 0 s" in lines, proc.stderr
+    proc = _cli([*BATCHING["tune"], "--out", tmp_path / "tune"], QUADSMC_ISA=name,
+                QUADSMC_PROGRESS_INTERVAL="0.000001")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.splitlines()[0] == f"quadsmc tune: {isa.progress_header(level)}"
 
 
 def test_a_rigid_body_study_counts_what_the_core_flies_in_lanes(tmp_path, monkeypatch):
@@ -375,11 +382,8 @@ def test_a_resumed_run_totals_the_flights_in_lanes(mc_reference, tmp_path, monke
 
 def test_bench_json_reports_the_level_and_every_level_side_by_side():
     env_level = AVAILABLE[0] if len(AVAILABLE) == 1 else AVAILABLE[-2]
-    import subprocess
-    import sys
-    proc = subprocess.run([sys.executable, "-m", "quadsmc.cli", "bench", "--sizes", "3",
-                           "--threads", "1", "--json"], capture_output=True, text=True,
-                          env={**os.environ, isa.ENV: env_level}, timeout=300)
+    proc = _cli(["bench", "--sizes", "3", "--threads", "1", "--json"], timeout=300,
+                QUADSMC_ISA=env_level)
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     used = isa.level(isa.NAMES.index(env_level))

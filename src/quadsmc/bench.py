@@ -9,7 +9,7 @@ import time
 from typing import Any, Callable, Dict, Optional, Sequence
 
 from . import __version__, core, isa
-from ._core import ffi, lib
+from ._core import ffi
 from .scenario import load_scenario
 
 

@@ -80,6 +80,12 @@ def chosen() -> Level:
     return _choose(os.environ.get(ENV, ""), processor_mask())
 
 
+def progress_header(used: Level) -> str:
+    """What the progress report says first (stderr only: the outputs are the same bits at every
+    level)."""
+    return f"batches at ISA level {used.describe()} ({ENV}, docs/lanes.md)"
+
+
 def refused(used: Level) -> ScenarioError:
     """The error for qs_batch_run_isa's NO_LEVEL: the level is not available where the batch
     ran (a Dask worker on another processor, or a processor_mask that claims too much)."""

@@ -139,8 +139,7 @@ def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, 
     try:
         # the level is said on stderr with the progress (never in the outputs: they are the same
         # bits at every level); on a cluster each worker chooses its own
-        header = None if client is not None else \
-            f"batches at ISA level {used.describe()} ({isa.ENV}, docs/lanes.md)"
+        header = None if client is not None else isa.progress_header(used)
         with Progress(todo, "runs", LABEL, header=header) as progress:
             if client is not None:
                 def save(chunk, result):

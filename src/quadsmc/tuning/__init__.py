@@ -144,7 +144,8 @@ def _run(out_dir: str, gains: List[Gain], budget: int, runs: int, holdout_runs: 
         return ev
 
     try:
-        with Progress(total, "evaluations", LABEL) as progress:
+        header = None if common["client"] is not None else isa.progress_header(isa.chosen())
+        with Progress(total, "evaluations", LABEL, header=header) as progress:
             search(gains, objective, budget, seed, start_point(base, gains))
     except KeyboardInterrupt:
         raise Interrupted(f"interrupted: {len(history.rows)} evaluations are saved in "
