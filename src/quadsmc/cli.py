@@ -292,6 +292,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_DOMAIN if failures else EXIT_OK
 
 
+ISA_NOTE = ("QUADSMC_ISA=scalar|sse2|avx2|avx512 forces the batches' ISA level (unset: the "
+            "best\nthe processor has; the same results at every level; docs/lanes.md).")
+
 SET_HELP = ("override a dotted scenario key with a TOML value, e.g. --set ftsmc.k_1y=3 "
             "(repeatable; `quadsmc show SCENARIO` lists the keys)")
 
@@ -401,7 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
               "--controller ntsmc --out mc-wind"), (0, 2, 130),
              notes="Rerunning the same command on the same DIR resumes after an interruption; a "
              "different request\non a DIR that holds another run's chunks is refused, and DIR "
-             "is locked while a run writes it.\nSee docs/montecarlo.md.")
+             "is locked while a run writes it.\nSee docs/montecarlo.md.\n" + ISA_NOTE)
     p.add_argument("scenario", help="preset name (quadsmc scenarios) or TOML path")
     p.add_argument("--runs", type=int, required=True, metavar="N", help="flights per controller")
     p.add_argument("--seed", type=int, required=True, metavar="S",
@@ -505,7 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
              "goes to stderr as it measures)",
              ("quadsmc bench --sizes 100",
               "quadsmc bench --sizes 1000 --threads 1",
-              "quadsmc bench --json > bench.json"))
+              "quadsmc bench --json > bench.json"), notes=ISA_NOTE)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--sizes", default="1000,10000", metavar="N,N,...",
                    help="batch sizes, runs per batch (default 1000,10000)")
