@@ -7,25 +7,14 @@
  * Euler angles and rates are ordered (theta, phi, psi) throughout. The maps through W are singular
  * at |phi| = pi/2 (cos phi = 0); the callers' domain guards keep the attitude away from it. */
 #include "flight_internal.h"
+#include "../lanes/attitude_lane.h"
 
 /* R from q = (x, y, z, w): SciPy's from_quat (which normalises) and as_matrix, the normalisation
- * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. */
+ * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. Written
+ * over the lane type (lanes/attitude_lane.h, the rigid body's lane step), here at one lane. */
 void qs_rotation_from_quaternion(const qs_real q[4], qs_real R[9])
 {
-    const qs_real x = q[0], y = q[1], z = q[2], w = q[3];
-    const qs_real x2 = x * x, y2 = y * y, z2 = z * z, w2 = w * w;
-    const qs_real s = 1 / (x2 + y2 + z2 + w2);
-    const qs_real s2 = 2 * s;
-    const qs_real xy = x * y, zw = z * w, xz = x * z, yw = y * w, yz = y * z, xw = x * w;
-    R[0] = (x2 - y2 - z2 + w2) * s;
-    R[1] = (xy - zw) * s2;
-    R[2] = (xz + yw) * s2;
-    R[3] = (xy + zw) * s2;
-    R[4] = (-x2 + y2 - z2 + w2) * s;
-    R[5] = (yz - xw) * s2;
-    R[6] = (xz - yw) * s2;
-    R[7] = (yz + xw) * s2;
-    R[8] = (-x2 - y2 + z2 + w2) * s;
+    qs_lane_rotation_from_quaternion(q, R);
 }
 
 /* q from a rotation R: SciPy's from_matrix for an orthogonal matrix (the largest of the diagonal

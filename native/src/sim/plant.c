@@ -2,6 +2,7 @@
  * either plant, the paper's model of eq. (1) (paper_plant.c) or the rigid-body multirotor
  * (rigid_body.c), so that the loop, RK4, recording and metrics do not care which one flies. */
 #include "sim_internal.h"
+#include "../lanes/rigid_body_lane.h"
 
 static int is_rigid(const qs_scenario *sc)
 {
@@ -52,25 +53,13 @@ void qs_plant_eval(const qs_scenario *sc, const qs_real *x, const qs_real input[
 
 /* After each RK4 step: the rigid body's quaternion renormalised (RotorPy renormalises after each
  * step too). A quaternion whose norm drifted by more than 1e-6 (squared norm; about 1e-4 in
- * float) means the step no longer integrates a rotation: QS_DOMAIN_ATTITUDE. */
+ * float) means the step no longer integrates a rotation: QS_DOMAIN_ATTITUDE. The lane code of
+ * lanes/rigid_body_lane.h at one lane. */
 int qs_plant_after_step(const qs_scenario *sc, qs_real *x)
 {
-#ifdef QS_USE_FLOAT
-    const qs_real tolerance = QS_R(1e-4);
-#else
-    const qs_real tolerance = QS_R(1e-6);
-#endif
-    qs_real *q = &x[QS_RB_Q], n2, scale;
-    int i;
     if (!is_rigid(sc))
         return QS_OK;
-    n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(QS_FABS(n2 - 1) <= tolerance))   /* NaN fails too */
-        return QS_DOMAIN_ATTITUDE;
-    scale = 1 / QS_SQRT(n2);
-    for (i = 0; i < 4; ++i)
-        q[i] *= scale;
-    return QS_OK;
+    return qs_lane_rigid_body_renormalise(x) ? QS_OK : QS_DOMAIN_ATTITUDE;
 }
 
 /* The paper's 12-state of a state: the paper's state itself, or the rigid body's position,

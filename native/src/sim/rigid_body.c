@@ -11,58 +11,20 @@
  *     F_B = sum_i (T_i + H_i) + D,  M_B = sum_i (r_i x (T_i + H_i) + dir_i k_m w_i^2 e_z + M_flap_i)
  * RotorPy's M_force = -einsum('ijk,ik->j', hat(r), T + H) is sum_i r_i x (T_i + H_i), since
  * sum_a hat(r)_ab F_a = (hat(r)^T F)_b = -(r x F)_b. The lift, H, flapping and D are on with aero.
- * Per call: one rotation matrix (no trig, no pow), one square root (for |v_B|, with aero). */
+ * Per call: one rotation matrix (no trig, no pow), one square root (for |v_B|, with aero). The
+ * wrench, the derivative and the domain check are written once over the lane type
+ * (lanes/rigid_body_lane.h) and run here at one lane. */
 #include "sim_internal.h"
+#include "../lanes/rigid_body_lane.h"
 
-/* F_B and M_B at a state whose rotation R is given (compute_body_wrench). */
+/* F_B and M_B at a state whose rotation R is given (compute_body_wrench): the lane wrench at one
+ * lane. */
 static void body_wrench(const qs_rigid_body_params *p, const qs_real *state, const qs_real R[9],
                         const qs_real wind[3], qs_real F[3], qs_real M[3])
 {
-    const qs_real *v = state + QS_RB_V, *w = state + QS_RB_W, *speed = state + QS_RB_ROTOR;
-    const int n = p->rotors.n_rotors;
-    int i;
-    F[0] = F[1] = F[2] = 0;
-    M[0] = M[1] = M[2] = 0;
-    if (p->aero) {
-        qs_real relative[3], vb[3], speed_b;
-        for (i = 0; i < 3; ++i)
-            relative[i] = v[i] - (wind ? wind[i] : 0);
-        qs_mat3_transpose_vec(R, relative, vb);
-        for (i = 0; i < n; ++i) {
-            const qs_real *r = p->rotors.position[i];
-            const qs_real wi = speed[i];
-            qs_real vi[3], f[3], rf[3];
-            qs_cross3(w, r, vi);
-            vi[0] += vb[0];
-            vi[1] += vb[1];
-            vi[2] += vb[2];
-            f[0] = -wi * p->k_d * vi[0];
-            f[1] = -wi * p->k_d * vi[1];
-            f[2] = p->k_eta * wi * wi + p->k_h * (vi[0] * vi[0] + vi[1] * vi[1])
-                   - wi * p->k_z * vi[2];
-            qs_cross3(r, f, rf);
-            F[0] += f[0];
-            F[1] += f[1];
-            F[2] += f[2];
-            M[0] += rf[0] - p->k_flap * wi * vi[1];
-            M[1] += rf[1] + p->k_flap * wi * vi[0];
-            M[2] += rf[2] + p->rotors.direction[i] * p->k_m * wi * wi;
-        }
-        speed_b = QS_SQRT(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
-        for (i = 0; i < 3; ++i)
-            F[i] -= speed_b * p->c_d[i] * vb[i];
-    } else {
-        for (i = 0; i < n; ++i) {
-            const qs_real *r = p->rotors.position[i];
-            const qs_real wi = speed[i];
-            const qs_real thrust = p->k_eta * wi * wi;
-            /* r x (0, 0, thrust) = thrust (r_y, -r_x, 0) */
-            F[2] += thrust;
-            M[0] += r[1] * thrust;
-            M[1] -= r[0] * thrust;
-            M[2] += p->rotors.direction[i] * p->k_m * wi * wi;
-        }
-    }
+    qs_rigid_body_lanes lanes;   /* the vehicle's parameters as one lane */
+    qs_rigid_body_lanes_gather(&lanes, p, sizeof *p, 1);
+    qs_lane_rigid_body_wrench(&lanes, state, R, wind, F, M);
 }
 
 void qs_rigid_body_wrench(const qs_rigid_body_params *p, const qs_real *state,
@@ -73,54 +35,23 @@ void qs_rigid_body_wrench(const qs_rigid_body_params *p, const qs_real *state,
     body_wrench(p, state, R, wind, force, moment);
 }
 
+/* The derivative: lanes/rigid_body_lane.h at one lane. */
 void qs_rigid_body_derivative(const qs_rigid_body_params *p, const qs_real *state,
                               const qs_real speed_command[8], const qs_real wind[3],
                               const qs_real gamma[6], qs_real *state_dot)
 {
-    const qs_real *q = state + QS_RB_Q, *w = state + QS_RB_W;
-    const qs_real inverse_mass = 1 / p->mass, inverse_tau = 1 / p->tau_m;
-    const int n = p->rotors.n_rotors;
-    qs_real R[9], F[3], M[3], RF[3], Jw[3], net[3], w_dot[3];
-    int i;
-    qs_rotation_from_quaternion(q, R);
-    body_wrench(p, state, R, wind, F, M);
+    qs_rigid_body_lanes lanes;
+    qs_rigid_body_lanes_gather(&lanes, p, sizeof *p, 1);
+    qs_lane_rigid_body_derivative(&lanes, state, speed_command, wind, gamma, state_dot);
+}
 
-    for (i = 0; i < 3; ++i)
-        state_dot[QS_RB_X + i] = state[QS_RB_V + i];
-
-    qs_mat3_vec(R, F, RF);
-    state_dot[QS_RB_V + 0] = RF[0] * inverse_mass;
-    state_dot[QS_RB_V + 1] = RF[1] * inverse_mass;
-    state_dot[QS_RB_V + 2] = RF[2] * inverse_mass - p->g;
-
-    /* quat_dot: q_dot = 1/2 G^T w */
-    state_dot[QS_RB_Q + 0] = QS_R(0.5) * (q[3] * w[0] - q[2] * w[1] + q[1] * w[2]);
-    state_dot[QS_RB_Q + 1] = QS_R(0.5) * (q[2] * w[0] + q[3] * w[1] - q[0] * w[2]);
-    state_dot[QS_RB_Q + 2] = QS_R(0.5) * (-q[1] * w[0] + q[0] * w[1] + q[3] * w[2]);
-    state_dot[QS_RB_Q + 3] = QS_R(0.5) * (-q[0] * w[0] - q[1] * w[1] - q[2] * w[2]);
-
-    qs_mat3_vec(p->inertia, w, Jw);
-    qs_cross3(w, Jw, net);
-    for (i = 0; i < 3; ++i)
-        net[i] = M[i] - net[i];
-    qs_mat3_vec(p->inertia_inverse, net, w_dot);
-    for (i = 0; i < 3; ++i)
-        state_dot[QS_RB_W + i] = w_dot[i];
-
-    if (gamma) {
-        for (i = 0; i < 3; ++i)
-            state_dot[QS_RB_V + i] += gamma[i];
-        state_dot[QS_RB_W + 0] -= gamma[4];
-        state_dot[QS_RB_W + 1] -= gamma[3];
-        state_dot[QS_RB_W + 2] += gamma[5];
-    }
-
-    for (i = 0; i < n; ++i) {
-        const qs_real c = speed_command[i];
-        const qs_real clipped = c < p->rotor_speed_min ? p->rotor_speed_min
-                                : (c > p->rotor_speed_max ? p->rotor_speed_max : c);
-        state_dot[QS_RB_ROTOR + i] = inverse_tau * (clipped - state[QS_RB_ROTOR + i]);
-    }
+/* The domain check (sim_internal.h): lanes/rigid_body_lane.h at one lane. */
+int qs_rigid_body_status(const qs_rigid_body_params *p, const qs_real *x)
+{
+    int status[1];
+    qs_lane_rigid_body_status(x, p->rotors.n_rotors, p->rotor_speed_min, p->rotor_speed_max,
+                              status);
+    return status[0];
 }
 
 void qs_rigid_body_specific_force(const qs_rigid_body_params *p, const qs_real *state,

@@ -3,6 +3,7 @@
  * (or every record_every-th) and the streaming metrics updated. */
 #include "sim_internal.h"
 #include "../lanes/paper_plant_lane.h"
+#include "../lanes/rigid_body_lane.h"
 
 static int is_finite(qs_real v)
 {
@@ -30,16 +31,14 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
 }
 
 
-/* Classical fourth-order Runge-Kutta over [t, t + h] on the plant's n states, input and
- * turbulence held, disturbances and gust at t, t + h/2, t + h: the paper's plant by its step over
- * the lane type at one lane (lanes/paper_plant_lane.h, the lane kernels' step), the rigid body by
- * the same operations here. */
-static void rk4_step(const qs_scenario *sc, const int n, qs_sinusoid_stepper *stepper,
+/* Classical fourth-order Runge-Kutta over [t, t + h] on the plant's states, input and
+ * turbulence held, disturbances and gust at t, t + h/2, t + h: each plant by its step over the
+ * lane type at one lane (lanes/paper_plant_lane.h, lanes/rigid_body_lane.h: the lane kernels'
+ * steps). */
+static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
                      const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
                      const qs_real input[8])
 {
-    qs_real k1[QS_PLANT_MAX_STATE], k2[QS_PLANT_MAX_STATE], k3[QS_PLANT_MAX_STATE];
-    qs_real k4[QS_PLANT_MAX_STATE], tmp[QS_PLANT_MAX_STATE];
     qs_real gamma_0[6], gamma_half[6], gamma_1[6];
     qs_real wind_0[3] = {0, 0, 0}, wind_half[3] = {0, 0, 0}, wind_1[3] = {0, 0, 0};
     int i;
@@ -59,17 +58,12 @@ static void rk4_step(const qs_scenario *sc, const int n, qs_sinusoid_stepper *st
         qs_plant_lanes_gather(&p, &sc->plant, sizeof sc->plant, 1);
         qs_lane_paper_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind_0, wind_half, wind_1,
                           x);
-        return;
+    } else {
+        qs_rigid_body_lanes p;
+        qs_rigid_body_lanes_gather(&p, &sc->vehicle, sizeof sc->vehicle, 1);
+        qs_lane_rigid_body_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind_0, wind_half,
+                               wind_1, x);
     }
-    qs_plant_eval(sc, x, input, gamma_0, wind_0, k1);
-    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
-    qs_plant_eval(sc, tmp, input, gamma_half, wind_half, k2);
-    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
-    qs_plant_eval(sc, tmp, input, gamma_half, wind_half, k3);
-    for (i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
-    qs_plant_eval(sc, tmp, input, gamma_1, wind_1, k4);
-    for (i = 0; i < n; ++i)
-        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
 static int input_status(const qs_real *input, int n)
@@ -283,7 +277,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     const qs_real *paper;
     qs_real h, control_dt;
     size_t steps, i, n_records = 0, wind_every;
-    int status = QS_OK, drift = QS_OK, j, n;
+    int status = QS_OK, drift = QS_OK, j;
 
     summary->n_records = summary->n_steps = 0;
     summary->fail_time = 0;
@@ -298,7 +292,6 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
         summary->status = QS_ERROR_CAPACITY;
         return QS_ERROR_CAPACITY;
     }
-    n = qs_plant_state_size(sc);
     control_dt = 1 / sim->control_rate_hz;
     h = control_dt / (qs_real)sim->substeps;
     steps = (size_t)qs_sim_control_ticks(sim) * (size_t)sim->substeps;
@@ -349,7 +342,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
         qs_sim_metrics_update(&metrics, t, paper, &sp, held.input);
         if (i == steps)
             break;
-        rk4_step(sc, n, &stepper, &wind, t, h, x, plant_input);
+        rk4_step(sc, &stepper, &wind, t, h, x, plant_input);
         drift = qs_plant_after_step(sc, x);
         if ((i + 1) % wind_every == 0)
             qs_wind_step(&wind, &sc->wind, qs_plant_velocity(sc, x), (qs_real)wind_every * h);

@@ -67,34 +67,18 @@ static inline int qs_any_nonfinite(const qs_real *x, int n)
     return probe - probe != 0;
 }
 
-/* The rigid body's domain besides finiteness: rotor speeds within their limits (they cannot
+/* The rigid body's domain: every state finite, rotor speeds within their limits (they cannot
  * leave them under the clipped first-order lag, so leaving them means the integration failed),
- * and RotorPy's out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s. */
-static inline int qs_rigid_body_status(const qs_rigid_body_params *p, const qs_real *x)
-{
-    const qs_real slack = QS_R(1e-6) * p->rotor_speed_max;
-    const qs_real *v = &x[QS_RB_V], *w = &x[QS_RB_W];
-    int i;
-    for (i = 0; i < p->rotors.n_rotors; ++i) {
-        const qs_real speed = x[QS_RB_ROTOR + i];
-        if (speed < p->rotor_speed_min - slack || speed > p->rotor_speed_max + slack)
-            return QS_DOMAIN_ROTOR;
-    }
-    if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > QS_R(1e4)
-        || w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > QS_R(1e4))
-        return QS_DOMAIN_SPEED;
-    return QS_OK;
-}
+ * and RotorPy's out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s (rigid_body.c: the lane
+ * check of lanes/rigid_body_lane.h at one lane). */
+int qs_rigid_body_status(const qs_rigid_body_params *p, const qs_real *x);
 
 /* The domain of the model: every state finite; the paper's plant |theta|, |phi| < pi/2; the
  * rigid body's limits above. */
 static inline int qs_plant_status(const qs_scenario *sc, const qs_real *x, const qs_real paper[12])
 {
-    if (sc->plant_model == QS_PLANT_RIGID_BODY) {
-        if (qs_any_nonfinite(x, qs_plant_state_size(sc)))
-            return QS_DOMAIN_NONFINITE;
+    if (sc->plant_model == QS_PLANT_RIGID_BODY)
         return qs_rigid_body_status(&sc->vehicle, x);
-    }
     if (qs_any_nonfinite(x, QS_NSTATE))
         return QS_DOMAIN_NONFINITE;
     if (QS_FABS(paper[QS_THETA]) >= QS_PI / 2 || QS_FABS(paper[QS_PHI]) >= QS_PI / 2)

@@ -9,7 +9,15 @@
  * qs_plant_derivative bit for bit; its RK4 step against the classical step written here on the
  * scalar derivative; the Table 1 stepper (lanes/sinusoids_lane.h) over 3,000 steps (past two
  * resynchronisations), each lane its own amplitudes, rates, phases and step, against the scalar
- * qs_sinusoids_rk4. */
+ * qs_sinusoids_rk4; the rigid body (lanes/rigid_body_lane.h) at W lanes, every lane its own
+ * vehicle (inertia, rotor positions and directions, coefficients, limits, aerodynamics on or off),
+ * state (quaternions off unit norm, rotor speeds in and out of their limits), rotor commands
+ * (below, within, above the limits), wind and disturbances, against the scalar
+ * qs_rigid_body_derivative bit for bit (4, 6 and 8 rotors; wind and disturbances absent too);
+ * its RK4 step with the renormalisation after it against the classical step on the scalar
+ * derivative and qs_plant_after_step, over 2,000 steps with commands changing at every step; its
+ * domain check against qs_plant_status on states not finite, with rotors out of their limits
+ * and too fast; a tail group of its parameters. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -17,6 +25,7 @@
 #include "../../src/internal.h"
 #include "../../src/lanes/lane_sincos.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/rigid_body_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
 #include "../../src/sim/sim_internal.h"
 
@@ -188,6 +197,280 @@ static int check_stepper_and_rk4(long *checks)
     return failed;
 }
 
+/* A random vehicle: every field drawn, aero on or off as asked, n rotors. */
+static void random_vehicle(unsigned long *rng, qs_rigid_body_params *v, int n, int aero)
+{
+    qs_real off[3];
+    int i, j;
+    memset(v, 0, sizeof *v);
+    v->mass = draw(rng, QS_R(0.02), 2);
+    v->g = draw(rng, QS_R(9.7), QS_R(9.9));
+    for (i = 0; i < 3; ++i)
+        off[i] = draw(rng, QS_R(-1e-6), QS_R(1e-6));
+    v->inertia[0] = draw(rng, QS_R(1e-5), QS_R(1e-2));
+    v->inertia[4] = draw(rng, QS_R(1e-5), QS_R(1e-2));
+    v->inertia[8] = draw(rng, QS_R(2e-5), QS_R(2e-2));
+    v->inertia[1] = v->inertia[3] = off[0];
+    v->inertia[2] = v->inertia[6] = off[1];
+    v->inertia[5] = v->inertia[7] = off[2];
+    qs_mat3_inverse(v->inertia, v->inertia_inverse);
+    v->rotors.n_rotors = n;
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < 3; ++j)
+            v->rotors.position[i][j] = draw(rng, QS_R(-0.3), QS_R(0.3));
+        v->rotors.direction[i] = i % 2 ? -1 : 1;
+    }
+    v->k_eta = draw(rng, QS_R(1e-8), QS_R(1e-5));
+    v->k_m = draw(rng, QS_R(1e-10), QS_R(1e-7));
+    v->k_d = draw(rng, 0, QS_R(1e-3));
+    v->k_z = draw(rng, 0, QS_R(1e-3));
+    v->k_h = draw(rng, 0, QS_R(1e-2));
+    v->k_flap = draw(rng, 0, QS_R(1e-4));
+    for (i = 0; i < 3; ++i)
+        v->c_d[i] = draw(rng, 0, QS_R(1e-2));
+    v->tau_m = draw(rng, QS_R(0.005), QS_R(0.1));
+    v->rotor_speed_min = draw(rng, 0, 100);
+    v->rotor_speed_max = draw(rng, 500, 3000);
+    v->aero = aero;
+}
+
+static int compare_lanes(const qs_lane *lanes, const qs_real *rows, int n, int row_length,
+                         const char *what, int step, int failed)
+{
+    int k, i, f = 0;
+    for (k = 0; k < QS_W; ++k)
+        for (i = 0; i < n; ++i) {
+            const qs_real scalar = rows[k * row_length + i];
+            if (!same_bits(qs_lane_get(lanes[i], k), scalar)) {
+                if (failed + f < 5)
+                    printf("FAIL W=%d lane %d step %d: rigid body %s %d: %.17g, scalar %.17g\n",
+                           QS_W, k, step, what, i, (double)qs_lane_get(lanes[i], k),
+                           (double)scalar);
+                ++f;
+            }
+        }
+    return f;
+}
+
+static int check_rigid_body(long *checks)
+{
+    unsigned long rng = 2024;
+    int failed = 0, trial, k, i;
+    for (trial = 0; trial < 6000; ++trial) {
+        const int n = 4 + 2 * (trial % 3);
+        const int with_wind = trial % 5 != 0, with_gamma = trial % 7 != 0;
+        qs_rigid_body_params v[QS_W];
+        qs_real x[QS_W][QS_RB_MAX_STATE], c[QS_W][8], w[QS_W][3], d[QS_W][6];
+        qs_real dx[QS_W][QS_RB_MAX_STATE];
+        qs_rigid_body_lanes p;
+        qs_lane xl[QS_RB_MAX_STATE], cl[8], wl[3], dl[6], dxl[QS_RB_MAX_STATE];
+        for (k = 0; k < QS_W; ++k) {
+            /* aero on, off, or mixed lane by lane, whole groups of each too */
+            const int aero = trial % 4 == 0 ? 1 : (trial % 4 == 1 ? 0 : (trial + k) % 2);
+            random_vehicle(&rng, &v[k], n, aero);
+            for (i = 0; i < QS_RB_MAX_STATE; ++i)
+                x[k][i] = draw(&rng, -3, 3);
+            for (i = 0; i < 4; ++i)   /* a quaternion near, not at, unit norm */
+                x[k][QS_RB_Q + i] = draw(&rng, QS_R(0.45), QS_R(0.55)) * (i % 2 ? -1 : 1);
+            for (i = 0; i < 3; ++i)
+                x[k][QS_RB_W + i] = draw(&rng, -20, 20);
+            for (i = 0; i < n; ++i)   /* in and out of the limits */
+                x[k][QS_RB_ROTOR + i] = draw(&rng, 0, 3500);
+            for (i = 0; i < 8; ++i) {
+                const int where = (trial + k + i) % 3;   /* below, within, above the limits */
+                c[k][i] = where == 0 ? draw(&rng, -100, v[k].rotor_speed_min)
+                          : where == 1 ? draw(&rng, v[k].rotor_speed_min, v[k].rotor_speed_max)
+                          : draw(&rng, v[k].rotor_speed_max, 4000);
+            }
+            if ((trial + k) % 11 == 0)
+                c[k][0] = v[k].rotor_speed_max;   /* at the limits exactly */
+            if ((trial + k) % 13 == 0)
+                c[k][1] = v[k].rotor_speed_min;
+            for (i = 0; i < 3; ++i)
+                w[k][i] = draw(&rng, -8, 8);
+            if ((trial + k) % 3 == 0)
+                w[k][0] = w[k][1] = w[k][2] = 0;
+            for (i = 0; i < 6; ++i)
+                d[k][i] = draw(&rng, -1, 1);
+        }
+        qs_rigid_body_lanes_gather(&p, v, sizeof v[0], QS_W);
+        gather_rows(xl, x[0], QS_RB_MAX_STATE, QS_RB_MAX_STATE);
+        gather_rows(cl, c[0], 8, 8);
+        gather_rows(wl, w[0], 3, 3);
+        gather_rows(dl, d[0], 6, 6);
+        qs_lane_rigid_body_derivative(&p, xl, cl, with_wind ? wl : NULL, with_gamma ? dl : NULL,
+                                      dxl);
+        for (k = 0; k < QS_W; ++k)
+            qs_rigid_body_derivative(&v[k], x[k], c[k], with_wind ? w[k] : NULL,
+                                     with_gamma ? d[k] : NULL, dx[k]);
+        failed += compare_lanes(dxl, dx[0], QS_RB_ROTOR + n, QS_RB_MAX_STATE, "derivative", -1,
+                                failed);
+        *checks += QS_W * (QS_RB_ROTOR + n);
+    }
+    return failed;
+}
+
+/* the classical RK4 step on the scalar derivative, in sim.c's order of operations */
+static void scalar_rigid_rk4(const qs_rigid_body_params *v, qs_real h, const qs_real c[8],
+                             const qs_real g0[6], const qs_real gh[6], const qs_real g1[6],
+                             const qs_real w0[3], const qs_real wh[3], const qs_real w1[3],
+                             qs_real *x)
+{
+    const int n = QS_RB_ROTOR + v->rotors.n_rotors;
+    qs_real k1[QS_RB_MAX_STATE], k2[QS_RB_MAX_STATE], k3[QS_RB_MAX_STATE];
+    qs_real k4[QS_RB_MAX_STATE], tmp[QS_RB_MAX_STATE];
+    int i;
+    qs_rigid_body_derivative(v, x, c, w0, g0, k1);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
+    qs_rigid_body_derivative(v, tmp, c, wh, gh, k2);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
+    qs_rigid_body_derivative(v, tmp, c, wh, gh, k3);
+    for (i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
+    qs_rigid_body_derivative(v, tmp, c, w1, g1, k4);
+    for (i = 0; i < n; ++i)
+        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+/* Steps of W lanes, then the renormalisation and the domain check, against the scalar core. */
+static int check_rigid_body_steps(long *checks)
+{
+    static qs_scenario scenario;   /* qs_plant_after_step and qs_plant_status read its plant */
+    unsigned long rng = 77;
+    int failed = 0, group, k, i, step;
+    scenario.plant_model = QS_PLANT_RIGID_BODY;
+    for (group = 0; group < 6; ++group) {
+        const int n = 4 + 2 * (group % 3);
+        qs_rigid_body_params v[QS_W];
+        qs_real x[QS_W][QS_RB_MAX_STATE], h[QS_W];
+        qs_rigid_body_lanes p;
+        qs_lane xl[QS_RB_MAX_STATE], hl;
+        for (k = 0; k < QS_W; ++k) {
+            qs_real hover;
+            random_vehicle(&rng, &v[k], n, group < 2 ? group : (k + group) % 2);
+            v[k].rotor_speed_max = 3000;
+            hover = QS_SQRT(v[k].mass * v[k].g / ((qs_real)n * v[k].k_eta));
+            if (hover > 2500)
+                v[k].mass *= 2500 * 2500 / (hover * hover);
+            h[k] = k % 2 ? QS_R(1e-3) : QS_R(2.5e-4);
+            for (i = 0; i < QS_RB_MAX_STATE; ++i)
+                x[k][i] = 0;
+            for (i = 0; i < 3; ++i) {
+                x[k][QS_RB_X + i] = draw(&rng, -1, 1);
+                x[k][QS_RB_V + i] = draw(&rng, QS_R(-0.5), QS_R(0.5));
+                x[k][QS_RB_W + i] = draw(&rng, QS_R(-0.5), QS_R(0.5));
+            }
+            x[k][QS_RB_Q + 3] = 1;
+            for (i = 0; i < n; ++i)
+                x[k][QS_RB_ROTOR + i] = QS_SQRT(v[k].mass * v[k].g / ((qs_real)n * v[k].k_eta));
+        }
+        qs_rigid_body_lanes_gather(&p, v, sizeof v[0], QS_W);
+        gather_rows(xl, x[0], QS_RB_MAX_STATE, QS_RB_MAX_STATE);
+        hl = qs_lane_gather(h, sizeof h[0], QS_W, 0);
+        for (step = 0; step < 2000; ++step) {
+            qs_real c[QS_W][8], g[3][QS_W][6], w[3][QS_W][3];
+            qs_lane cl[8], gl[3][6], wl[3][3];
+            qs_lane_mask within;
+            int status[QS_W], j;
+            for (k = 0; k < QS_W; ++k) {
+                for (i = 0; i < 8; ++i)
+                    c[k][i] = x[k][QS_RB_ROTOR + (i < n ? i : 0)] + draw(&rng, -300, 300);
+                for (j = 0; j < 3; ++j) {
+                    for (i = 0; i < 6; ++i)
+                        g[j][k][i] = draw(&rng, QS_R(-0.2), QS_R(0.2));
+                    for (i = 0; i < 3; ++i)
+                        w[j][k][i] = draw(&rng, -4, 4);
+                }
+            }
+            gather_rows(cl, c[0], 8, 8);
+            for (j = 0; j < 3; ++j) {
+                gather_rows(gl[j], g[j][0], 6, 6);
+                gather_rows(wl[j], w[j][0], 3, 3);
+            }
+            qs_lane_rigid_body_rk4(&p, hl, cl, gl[0], gl[1], gl[2], wl[0], wl[1], wl[2], xl);
+            within = qs_lane_rigid_body_renormalise(xl);
+            qs_lane_rigid_body_status(xl, n, p.speed_min, p.speed_max, status);
+            for (k = 0; k < QS_W; ++k) {
+                int drift;
+                scenario.vehicle = v[k];
+                scalar_rigid_rk4(&v[k], h[k], c[k], g[0][k], g[1][k], g[2][k], w[0][k], w[1][k],
+                                 w[2][k], x[k]);
+                drift = qs_plant_after_step(&scenario, x[k]);
+                failed += (drift == QS_OK) != qs_lane_mask_get(within, k);
+                failed += status[k] != qs_plant_status(&scenario, x[k], NULL);
+                *checks += 2;
+            }
+            failed += compare_lanes(xl, x[0], QS_RB_ROTOR + n, QS_RB_MAX_STATE, "RK4 state", step,
+                                    failed);
+            *checks += QS_W * (QS_RB_ROTOR + n);
+        }
+    }
+    return failed;
+}
+
+/* The domain check on states made to fail, lane by lane, and a tail group's parameters. */
+static int check_rigid_body_domain(long *checks)
+{
+    static qs_scenario scenario;
+    unsigned long rng = 5;
+    int failed = 0, trial, k, i;
+    scenario.plant_model = QS_PLANT_RIGID_BODY;
+    for (trial = 0; trial < 2000; ++trial) {
+        const int n = 4 + 2 * (trial % 3);
+        qs_rigid_body_params v[QS_W];
+        qs_real x[QS_W][QS_RB_MAX_STATE];
+        qs_rigid_body_lanes p;
+        qs_lane xl[QS_RB_MAX_STATE];
+        int status[QS_W];
+        for (k = 0; k < QS_W; ++k) {
+            const int kind = (trial + 3 * k) % 7;
+            random_vehicle(&rng, &v[k], n, k % 2);
+            for (i = 0; i < QS_RB_MAX_STATE; ++i)
+                x[k][i] = draw(&rng, -2, 2);
+            for (i = 0; i < n; ++i)
+                x[k][QS_RB_ROTOR + i] = draw(&rng, v[k].rotor_speed_min, v[k].rotor_speed_max);
+            if (kind == 1)
+                x[k][trial % (QS_RB_ROTOR + n)] = (qs_real)NAN;
+            if (kind == 2)
+                x[k][QS_RB_ROTOR + trial % n] = v[k].rotor_speed_max * QS_R(1.01);
+            if (kind == 3)
+                x[k][QS_RB_ROTOR + trial % n] = v[k].rotor_speed_min - 1;
+            if (kind == 4)
+                x[k][QS_RB_V + trial % 3] = 101;
+            if (kind == 5)
+                x[k][QS_RB_W + trial % 3] = -101;
+            if (kind == 6)
+                x[k][QS_RB_W] = (qs_real)INFINITY;
+        }
+        qs_rigid_body_lanes_gather(&p, v, sizeof v[0], QS_W);
+        gather_rows(xl, x[0], QS_RB_MAX_STATE, QS_RB_MAX_STATE);
+        qs_lane_rigid_body_status(xl, n, p.speed_min, p.speed_max, status);
+        for (k = 0; k < QS_W; ++k) {
+            scenario.vehicle = v[k];
+            failed += status[k] != qs_plant_status(&scenario, x[k], NULL);
+            ++*checks;
+        }
+    }
+    {   /* a tail group: lanes from count on repeat the first flight's parameters */
+        qs_rigid_body_params v[QS_W];
+        qs_rigid_body_lanes p;
+        const int count = QS_W > 1 ? QS_W - 1 : 1;
+        for (k = 0; k < QS_W; ++k)
+            random_vehicle(&rng, &v[k], 6, k % 2);
+        qs_rigid_body_lanes_gather(&p, v, sizeof v[0], count);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_rigid_body_params *e = &v[k < count ? k : 0];
+            failed += !same_bits(qs_lane_get(p.inverse_mass, k), 1 / e->mass)
+                      + !same_bits(qs_lane_get(p.inertia_inverse[5], k), e->inertia_inverse[5])
+                      + !same_bits(qs_lane_get(p.position[5][2], k), e->rotors.position[5][2])
+                      + !same_bits(qs_lane_get(p.inverse_tau, k), 1 / e->tau_m)
+                      + (qs_lane_mask_get(p.aero, k) != (e->aero != 0))
+                      + (qs_lane_mask_get(p.plain, k) != (e->aero == 0));
+            *checks += 6;
+        }
+    }
+    return failed;
+}
+
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -265,5 +548,7 @@ int LANE_CHECK(long *checks)
             }
         }
     }
-    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks);
+    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks)
+           + check_rigid_body(checks) + check_rigid_body_steps(checks)
+           + check_rigid_body_domain(checks);
 }

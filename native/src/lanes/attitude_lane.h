@@ -1,0 +1,55 @@
+/* attitude_lane.h - the rotation of a quaternion and the 3-vector and 3x3 products of the rigid
+ * body, written once over qs_lane (lane.h): flight/attitude.c's qs_rotation_from_quaternion is
+ * this at one lane, the rigid body's lane step (rigid_body_lane.h) at W lanes. The products are
+ * those of internal.h (qs_cross3, qs_mat3_vec, qs_mat3_transpose_vec) in the same order of
+ * operations, so that a lane gives their bits. */
+#ifndef QUADSMC_ATTITUDE_LANE_H
+#define QUADSMC_ATTITUDE_LANE_H
+
+#include "lane.h"
+
+/* R from q = (x, y, z, w): SciPy's from_quat (which normalises) and as_matrix, the normalisation
+ * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. */
+static inline void qs_lane_rotation_from_quaternion(const qs_lane q[4], qs_lane R[9])
+{
+    const qs_lane x = q[0], y = q[1], z = q[2], w = q[3];
+    const qs_lane x2 = x * x, y2 = y * y, z2 = z * z, w2 = w * w;
+    const qs_lane s = 1 / (x2 + y2 + z2 + w2);
+    const qs_lane s2 = 2 * s;
+    const qs_lane xy = x * y, zw = z * w, xz = x * z, yw = y * w, yz = y * z, xw = x * w;
+    R[0] = (x2 - y2 - z2 + w2) * s;
+    R[1] = (xy - zw) * s2;
+    R[2] = (xz + yw) * s2;
+    R[3] = (xy + zw) * s2;
+    R[4] = (-x2 + y2 - z2 + w2) * s;
+    R[5] = (yz - xw) * s2;
+    R[6] = (xz - yw) * s2;
+    R[7] = (yz + xw) * s2;
+    R[8] = (-x2 - y2 + z2 + w2) * s;
+}
+
+/* c = a x b (c may not alias a or b) */
+static inline void qs_lane_cross3(const qs_lane a[3], const qs_lane b[3], qs_lane c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* y = A x, A row-major (y may not alias x) */
+static inline void qs_lane_mat3_vec(const qs_lane A[9], const qs_lane x[3], qs_lane y[3])
+{
+    y[0] = A[0] * x[0] + A[1] * x[1] + A[2] * x[2];
+    y[1] = A[3] * x[0] + A[4] * x[1] + A[5] * x[2];
+    y[2] = A[6] * x[0] + A[7] * x[1] + A[8] * x[2];
+}
+
+/* y = A^T x (y may not alias x) */
+static inline void qs_lane_mat3_transpose_vec(const qs_lane A[9], const qs_lane x[3], qs_lane y[3])
+{
+    y[0] = A[0] * x[0] + A[3] * x[1] + A[6] * x[2];
+    y[1] = A[1] * x[0] + A[4] * x[1] + A[7] * x[2];
+    y[2] = A[2] * x[0] + A[5] * x[1] + A[8] * x[2];
+}
+
+#endif /* QUADSMC_ATTITUDE_LANE_H */
