@@ -1,10 +1,12 @@
-/* fly_lanes.h - the batch kernel: up to QS_W flights of the paper's plant flown side by side, one
- * per lane (docs/lanes.md). Included once per ISA level by sim/lanes_<level>.c with QS_W and
+/* fly_lanes.h - the batch kernel: up to QS_W flights of one plant model (the paper's plant, or the
+ * rigid body with one rotor count) flown side by side, one per lane (docs/lanes.md). Included once per ISA level by sim/lanes_<level>.c with QS_W and
  * QS_LANES_ENTRY defined (and that level's target). The loop is sim.c's qs_simulate_ticks, step
- * for step and in the same order of operations: the plant's RK4 step, the Table 1 stepper and the
- * domain check run over lanes (lanes/paper_plant_lane.h, sinusoids_lane.h); the paper's laws run
+ * for step and in the same order of operations: the plant's RK4 step (with the rigid body's
+ * renormalisation after it), the Table 1 stepper and the domain check run over lanes
+ * (lanes/paper_plant_lane.h, rigid_body_lane.h, sinusoids_lane.h); the paper's laws run
  * over lanes where lanes/paper_laws_lane.h covers the flight's options; everything else (the
- * reference, the turbulence at its own rate, the sensor, the metrics, the recording, and the
+ * reference, the turbulence at its own rate, the sensor, the paper's 12-state of the rigid body
+ * (qs_plant_paper_state), the metrics, the recording, and the
  * controllers the lane laws do not cover) is called per flight through the very functions
  * qs_simulate calls (sim_internal.h), so a flight's result is the same bits whatever the width,
  * the level and its neighbours in the group. A flight that leaves the domain records its status,
@@ -12,6 +14,7 @@
  * until the group ends. */
 #include "../sim/sim_internal.h"
 #include "paper_plant_lane.h"
+#include "rigid_body_lane.h"
 #include "sinusoids_lane.h"
 
 #ifndef QS_LANES_ENTRY
@@ -72,11 +75,11 @@ static void stepper_rk4(lane_stepper *st, qs_lane at_t[6], qs_lane at_half[6],
         qs_lane_sinusoids_sync(st->omega, st->phase, st->step, st->h, st->sin_now, st->cos_now);
 }
 
-/* Lane k of the state as the scalar core holds it. */
-static void state_of_lane(const qs_lane x[12], int k, qs_real out[12])
+/* Lane k of the state (n reals) as the scalar core holds it. */
+static void state_of_lane(const qs_lane *x, int n, int k, qs_real *out)
 {
     int i;
-    for (i = 0; i < 12; ++i)
+    for (i = 0; i < n; ++i)
         out[i] = qs_lane_get(x[i], k);
 }
 
@@ -123,8 +126,86 @@ static void winds_of_step(const lane_flight *f, int count, const int active[QS_W
     }
 }
 
+/* The plant of a group over lanes: the paper's (12 states, 4 inputs) or the rigid body
+ * (QS_RB_ROTOR + n_rotors states, n_rotors rotor-speed commands), with the rigid body's
+ * quaternion drift of the last step per lane (sim.c's `drift`). */
+typedef struct {
+    int rigid, n_state, n_input, velocity;   /* velocity: the index of v in the state */
+    qs_plant_params paper_params[QS_W];
+    qs_plant_lanes paper;
+    qs_rigid_body_params vehicles[QS_W];
+    qs_rigid_body_lanes body;
+    int drift[QS_W];
+} lane_plant;
+
+/* The plant of the group f[0 .. QS_W) (lanes from count on repeat the first flight) and every
+ * lane's initial state (qs_plant_initial_state); input[k] gets the command held before the first
+ * tick (sim.c: the rotors' speeds on the rigid body, else zeros). */
+static void plant_init(lane_plant *pl, lane_flight f[QS_W], qs_lane *x)
+{
+    const qs_scenario *first = f[0].sc;
+    int i, k;
+    pl->rigid = first->plant_model == QS_PLANT_RIGID_BODY;
+    pl->n_state = qs_plant_state_size(first);
+    pl->n_input = pl->rigid ? first->vehicle.rotors.n_rotors : 4;
+    pl->velocity = pl->rigid ? QS_RB_V : QS_X_DOT;
+    for (i = 0; i < QS_PLANT_MAX_STATE; ++i)
+        x[i] = qs_lane_splat(0);
+    for (k = 0; k < QS_W; ++k) {
+        qs_real x0[QS_PLANT_MAX_STATE];
+        pl->paper_params[k] = f[k].sc->plant;
+        pl->vehicles[k] = f[k].sc->vehicle;
+        pl->drift[k] = QS_OK;
+        qs_plant_initial_state(f[k].sc, x0);
+        for (i = 0; i < pl->n_state; ++i)
+            qs_lane_set(&x[i], k, x0[i]);
+        for (i = 0; i < 8; ++i)
+            f[k].input[i] = pl->rigid && i < pl->n_input ? x0[QS_RB_ROTOR + i] : 0;
+    }
+    if (pl->rigid)
+        qs_rigid_body_lanes_gather(&pl->body, pl->vehicles, sizeof pl->vehicles[0], QS_W);
+    else
+        qs_plant_lanes_gather(&pl->paper, pl->paper_params, sizeof pl->paper_params[0], QS_W);
+}
+
+/* qs_plant_status at every lane, then the last step's drift where the state is in the domain
+ * (sim.c's order). */
+static void plant_status(const lane_plant *pl, const qs_lane *x, int status[QS_W])
+{
+    int k;
+    if (!pl->rigid) {
+        domain_status(x, status);
+        return;
+    }
+    qs_lane_rigid_body_status(x, pl->body.n_rotors, pl->body.speed_min, pl->body.speed_max,
+                              status);
+    for (k = 0; k < QS_W; ++k)
+        if (status[k] == QS_OK)
+            status[k] = pl->drift[k];
+}
+
+/* The RK4 step of every lane (sim.c's rk4_step) and, on the rigid body, the renormalisation
+ * after it (qs_plant_after_step). */
+static void plant_step(lane_plant *pl, qs_lane h, const qs_lane input[8], qs_lane gamma[3][6],
+                       qs_lane wind[3][3], qs_lane *x)
+{
+    qs_lane_mask within;
+    int k;
+    if (!pl->rigid) {
+        qs_lane_paper_rk4(&pl->paper, h, input, gamma[0], gamma[1], gamma[2], wind[0], wind[1],
+                          wind[2], x);
+        return;
+    }
+    qs_lane_rigid_body_rk4(&pl->body, h, input, gamma[0], gamma[1], gamma[2], wind[0], wind[1],
+                           wind[2], x);
+    within = qs_lane_rigid_body_renormalise(x);
+    for (k = 0; k < QS_W; ++k)
+        pl->drift[k] = qs_lane_mask_get(within, k) ? QS_OK : QS_DOMAIN_ATTITUDE;
+}
+
 /* Flies the count (1 .. QS_W) flights sc[k], which qs_lanes_group_fits found compatible (the
- * paper's plant, valid, of the same steps and step size, and records with room for every step
+ * same plant model and rotor count, valid, of the same steps and step size, and records with room
+ * for every step
  * when records[k] is not NULL), into summaries[k] (and records[k], capacity records each, every
  * record_every-th step). Returns 0. */
 int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const records[],
@@ -137,15 +218,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const qs_real h = control_dt / (qs_real)sim->substeps;
     lane_flight f[QS_W];
     lane_stepper stepper;
-    qs_plant_params plants[QS_W];
-    qs_plant_lanes plant;
-    qs_lane x[12];
+    lane_plant plant;
+    qs_lane x[QS_PLANT_MAX_STATE];
     int active[QS_W], status[QS_W], i, k, live = count;
     size_t step;
 
     for (k = 0; k < QS_W; ++k) {
         const qs_scenario *s = sc[k < count ? k : 0];
-        plants[k] = s->plant;
         active[k] = k < count;
         f[k].sc = s;
         f[k].records = k < count ? records[k] : NULL;
@@ -153,12 +232,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         f[k].status = QS_OK;
         f[k].n_records = 0;
     }
-    qs_plant_lanes_gather(&plant, plants, sizeof plants[0], QS_W);
-    for (i = 0; i < 12; ++i) {
-        x[i] = qs_lane_splat(0);
-        for (k = 0; k < QS_W; ++k)
-            qs_lane_set(&x[i], k, f[k].sc->sim.state0[i]);
-    }
+    plant_init(&plant, f, x);
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         qs_run_summary *summary = fk->summary;
@@ -167,7 +241,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         summary->fail_time = 0;
         for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
         for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
-        for (j = 0; j < 8; ++j) fk->input[j] = 0;
         for (j = 0; j < 4; ++j) fk->held.input[j] = 0;
         for (j = 0; j < 3; ++j) fk->held.moment[j] = 0;
         for (j = 0; j < 12; ++j) fk->held.diag[j] = 0;
@@ -184,14 +257,16 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (step = 0; step <= steps && live > 0; ++step) {
         const qs_real t = (qs_real)step * h;
         const int tick = step % substeps == 0;
-        qs_lane gamma[3][6], wind[3][3], input[4];
-        domain_status(x, status);
+        qs_lane gamma[3][6], wind[3][3], input[8];
+        plant_status(&plant, x, status);
         for (k = 0; k < count; ++k) {
             lane_flight *fk = &f[k];
-            qs_real xk[12];
+            qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
+            const qs_real *paper;
             if (!active[k])
                 continue;
-            state_of_lane(x, k, xk);
+            state_of_lane(x, plant.n_state, k, xk);
+            paper = qs_plant_paper_state(fk->sc, xk, paper_buffer);
             if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
                 qs_reference_eval(&fk->sc->reference, t, &fk->sp);
             fk->status = status[k];
@@ -207,31 +282,32 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 && (step % record_every == 0 || fk->status != QS_OK)) {
                 qs_real w_now[3];
                 qs_wind_eval(&fk->wind, &fk->sc->wind, t, w_now);
-                qs_sim_write_record(&fk->records[fk->n_records++], fk->sc, t, xk, xk, &fk->held,
-                                    &fk->sp, w_now);
+                qs_sim_write_record(&fk->records[fk->n_records++], fk->sc, t, xk, paper,
+                                    &fk->held, &fk->sp, w_now);
             }
             if (fk->status != QS_OK) {
                 int j;
                 fk->summary->fail_time = t;
                 for (j = 0; j < 12; ++j)
-                    fk->summary->fail_state[j] = xk[j];
+                    fk->summary->fail_state[j] = paper[j];
+                for (j = 0; plant.rigid && j < plant.n_input; ++j)
+                    fk->summary->fail_rotor_speed[j] = xk[QS_RB_ROTOR + j];
                 active[k] = 0;
                 --live;
                 continue;
             }
-            qs_sim_metrics_update(&fk->metrics, t, xk, &fk->sp, fk->held.input);
+            qs_sim_metrics_update(&fk->metrics, t, paper, &fk->sp, fk->held.input);
         }
         if (step == steps || live == 0)
             break;
-        for (i = 0; i < 4; ++i) {
+        for (i = 0; i < plant.n_input; ++i) {
             input[i] = qs_lane_splat(0);
             for (k = 0; k < count; ++k)
                 qs_lane_set(&input[i], k, f[k].input[i]);
         }
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
         winds_of_step(f, count, active, t, h, wind);
-        qs_lane_paper_rk4(&plant, stepper.h, input, gamma[0], gamma[1], gamma[2], wind[0],
-                          wind[1], wind[2], x);
+        plant_step(&plant, stepper.h, input, gamma, wind, x);
         for (k = 0; k < count; ++k) {
             lane_flight *fk = &f[k];
             if (!active[k])
@@ -239,7 +315,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             if ((step + 1) % fk->wind_every == 0) {
                 qs_real v[3];
                 for (i = 0; i < 3; ++i)
-                    v[i] = qs_lane_get(x[QS_X_DOT + i], k);
+                    v[i] = qs_lane_get(x[plant.velocity + i], k);
                 qs_wind_step(&fk->wind, &fk->sc->wind, v, (qs_real)fk->wind_every * h);
             }
             fk->summary->n_steps += 1;

@@ -40,13 +40,18 @@ typedef struct {
 
 int qs_lanes_cover(const qs_scenario *sc)
 {
-    return sc->plant_model == QS_PLANT_PAPER && qs_sim_config_valid(&sc->sim)
-           && qs_plant_valid(sc);
+    return (sc->plant_model == QS_PLANT_PAPER || sc->plant_model == QS_PLANT_RIGID_BODY)
+           && qs_sim_config_valid(&sc->sim) && qs_plant_valid(sc);
 }
 
+/* The same plant model (and on the rigid body the same rotor count: one state size and one loop
+ * over the rotors for the group), the same steps of the same size. */
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
 {
-    return first->sim.substeps == other->sim.substeps
+    return first->plant_model == other->plant_model
+           && (first->plant_model != QS_PLANT_RIGID_BODY
+               || first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors)
+           && first->sim.substeps == other->sim.substeps
            && first->sim.control_rate_hz == other->sim.control_rate_hz
            && qs_sim_control_ticks(&first->sim) == qs_sim_control_ticks(&other->sim);
 }

@@ -31,8 +31,9 @@ int qs_lanes_fly_avx512(const qs_scenario *const sc[], int count, qs_record *con
 /* The kernel of a level this build has and the processor runs, else NULL (isa.c). */
 qs_lanes_kernel qs_isa_kernel(int level);
 
-/* Whether a flight can fly in the lane kernels (the paper's plant, a valid configuration), and
- * whether two such flights can share a group (the same steps of the same size) (batch.c). */
+/* Whether a flight can fly in the lane kernels (the paper's plant or the rigid body, a valid
+ * configuration), and whether two such flights can share a group (the same plant model and rotor
+ * count, the same steps of the same size) (batch.c). */
 int qs_lanes_cover(const qs_scenario *sc);
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other);
 
