@@ -1,7 +1,9 @@
 /* test_vehicle.c - unit tests of the rigid-body plant (rigid_body.c), the attitude kinematics
  * (attitude.c), the mixer (mixer.c) and the SE(3) controller (se3.c), against exact properties:
  * equilibria, conservation laws, finite differences, hand-computed allocations and the stated
- * saturation rule. Built strict, sanitized and in single precision by the Makefile; the
+ * saturation rule; and rigid-body SE(3) flights in the lane kernels (quadrotors and hexacopters in
+ * one batch, exits included) at every ISA level, bit for bit those of qs_simulate. Built strict,
+ * sanitized and in single precision by the Makefile; the
  * tolerances are multiples of QS_EPSILON (the spacing of qs_real at 1), so each build is held to
  * its own precision. The cross-check against RotorPy itself is tests/test_vehicle_rotorpy.py. */
 #include <string.h>
@@ -1138,6 +1140,86 @@ static void test_se3(void)
           (double)c.torque[1], (double)c.torque[0]);
 }
 
+/* --- rigid-body flights in the lane kernels (lanes/fly_lanes.h, docs/lanes.md) --- */
+
+/* An SE(3) flight of a vehicle towards a set-point, its own mass, aerodynamics, start and
+ * disturbances by `variant`; some, on coarser steps, leave the domain. */
+static qs_scenario rigid_flight(int kind, int variant)
+{
+    const qs_se3_params gains = {{QS_R(6.5), QS_R(6.5), 15}, {4, 4, 9}, 544, QS_R(46.64)};
+    qs_scenario sc;
+    int i;
+    memset(&sc, 0, sizeof sc);
+    sc.plant_model = QS_PLANT_RIGID_BODY;
+    sc.vehicle = vehicle(kind);
+    sc.vehicle.mass *= 1 + QS_R(0.03) * (qs_real)(variant % 5);
+    sc.vehicle.aero = variant % 3 != 0;
+    CHECK(qs_rigid_body_init(&sc.vehicle) == 0, "flight %d: the vehicle is accepted", variant);
+    sc.controller.kind = QS_CONTROLLER_SE3;
+    sc.controller.se3 = gains;
+    sc.controller.model.mass = vehicle(kind).mass;
+    sc.controller.model.g = sc.vehicle.g;
+    for (i = 0; i < 9; ++i)
+        sc.controller.model.inertia[i] = sc.vehicle.inertia[i];
+    CHECK(qs_mixer_init(&sc.controller.mixer, &sc.vehicle.rotors, sc.vehicle.k_eta,
+                        sc.vehicle.k_m, sc.vehicle.rotor_speed_min, sc.vehicle.rotor_speed_max,
+                        QS_SATURATION_CLIP) == 0, "flight %d: the mixer", variant);
+    for (i = 0; i < 6; ++i) {
+        sc.disturbance.amplitude[i] = QS_R(0.05) * (qs_real)(variant % 2);
+        sc.disturbance.omega[i] = (qs_real)(5 + 3 * i);
+    }
+    sc.reference.kind = QS_REFERENCE_SETPOINT;
+    sc.reference.position[0] = QS_R(0.2) * (qs_real)(variant % 4);
+    sc.reference.position[2] = 1;
+    sc.sim.state0[QS_Z] = QS_R(0.8);
+    sc.sim.state0[QS_THETA] = QS_R(0.05) * (qs_real)(variant % 3);
+    qs_rigid_body_hover_speeds(&sc.vehicle, sc.sim.rotor_speed0);
+    sc.sim.duration = QS_R(0.6);
+    sc.sim.control_rate_hz = 500;
+    sc.sim.substeps = 2;
+    if (variant % 7 == 6) {   /* steps of 20 ms at 80 rad/s: the quaternion drifts, an exit */
+        sc.sim.state0[QS_PHI_DOT] = 80;
+        sc.sim.control_rate_hz = 50;
+        sc.sim.substeps = 1;
+    }
+    sc.seed = (uint64_t)variant;
+    return sc;
+}
+
+/* Groups of W and tails, quadrotors and hexacopters mixed in one batch: every flight in lanes,
+ * at every ISA level this build and processor have, each the bits of qs_simulate alone. */
+static void test_batch_in_lanes(void)
+{
+    enum { N = 21, PER_RUN = 601 / 3 + 1, EVERY = 3 };
+    static qs_scenario sc[N];
+    static qs_record want_records[N * PER_RUN], records[N * PER_RUN];
+    static qs_run_summary want[N], got[N];
+    int i, level, exits = 0;
+    for (i = 0; i < N; ++i)
+        sc[i] = rigid_flight(i % 4 == 3 ? HEXA : (i % 2 ? HUMMINGBIRD : CRAZYFLIE), i);
+    CHECK(qs_record_count(&sc[0].sim, EVERY) == PER_RUN, "records per run");
+    memset(want_records, 0, sizeof want_records);
+    for (i = 0; i < N; ++i) {
+        qs_simulate(&sc[i], want_records + i * PER_RUN, PER_RUN, EVERY, &want[i]);
+        exits += want[i].status != QS_OK;
+    }
+    CHECK(exits > 0 && exits < N, "some flights leave the domain (%d of %d)", exits, N);
+    for (level = 0; level < QS_ISA_LEVELS; ++level) {
+        size_t in_lanes = 0;
+        if (!(qs_isa_available() >> level & 1))
+            continue;
+        memset(records, 0, sizeof records);
+        memset(got, 0, sizeof got);   /* as want: the same padding */
+        CHECK(qs_batch_run_isa(sc, N, 1, level, records, PER_RUN, EVERY, got, NULL, &in_lanes)
+              == 0, "level %d: the batch runs", level);
+        CHECK(in_lanes == N, "level %d: %zu of %d flights in lanes", level, in_lanes, N);
+        CHECK(memcmp(got, want, sizeof want) == 0, "level %d: summaries of the single runs",
+              level);
+        CHECK(memcmp(records, want_records, sizeof records) == 0,
+              "level %d: records of the single runs", level);
+    }
+}
+
 int main(void)
 {
     test_init();
@@ -1159,5 +1241,6 @@ int main(void)
     test_mixer_prioritized_random();
     test_mixer_rejects();
     test_se3();
+    test_batch_in_lanes();
     return check_summary();
 }
