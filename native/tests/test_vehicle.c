@@ -3,9 +3,8 @@
  * equilibria, conservation laws, finite differences, hand-computed allocations and the stated
  * saturation rule; and rigid-body SE(3) flights in the lane kernels (quadrotors and hexacopters in
  * one batch, exits included) at every ISA level, bit for bit those of qs_simulate. Built strict,
- * sanitized and in single precision by the Makefile; the
- * tolerances are multiples of QS_EPSILON (the spacing of qs_real at 1), so each build is held to
- * its own precision. The cross-check against RotorPy itself is tests/test_vehicle_rotorpy.py. */
+ * sanitized and in single precision by the Makefile; the tolerances are multiples of QS_EPSILON
+ * (the spacing of qs_real at 1), so each build is held to its own precision. The cross-check against RotorPy itself is tests/test_vehicle_rotorpy.py. */
 #include <string.h>
 
 #include "quadsmc.h"
