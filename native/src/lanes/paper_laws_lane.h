@@ -14,7 +14,7 @@
 
 #include "../flight/flight_internal.h"
 #include "lane_sincos.h"
-#include "rotation_lane.h"
+#include "attitude_lane.h"
 
 /* --- what the laws read, one lane per flight: at one lane the scalar structs themselves (so
  *     flight/paper_laws.c, ftsmc.c, ntsmc.c and altitude.c are this code at QS_W = 1), at W lanes
