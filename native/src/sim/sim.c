@@ -2,6 +2,7 @@
  * by fixed-step RK4 with an integer number of substeps per control period, every step recorded
  * (or every record_every-th) and the streaming metrics updated. */
 #include "sim_internal.h"
+#include "../lanes/metrics_lane.h"
 #include "../lanes/paper_plant_lane.h"
 
 static int is_finite(qs_real v)
@@ -97,20 +98,11 @@ void qs_sim_metrics_init(qs_run_metrics *m, const qs_scenario *sc, const qs_setp
     qs_tracking_metrics_init(&m->tracking);
 }
 
+/* qs_run_metrics_lanes_update (lanes/metrics_lane.h) at one lane, on the scalar structs */
 void qs_sim_metrics_update(qs_run_metrics *m, qs_real t, const qs_real x[12],
                            const qs_setpoint *sp, const qs_real in[4])
 {
-    const qs_real e[3] = {x[QS_X] - sp->position[0], x[QS_Y] - sp->position[1],
-                          x[QS_Z] - sp->position[2]};
-    qs_axis_metrics_update(&m->x, t, x[QS_X], sp->position[0]);
-    qs_axis_metrics_update(&m->y, t, x[QS_Y], sp->position[1]);
-    qs_axis_metrics_update(&m->z, t, x[QS_Z], sp->position[2]);
-    qs_axis_metrics_update(&m->psi, t, x[QS_PSI], sp->yaw);
-    qs_tracking_metrics_update(&m->tracking, t, e, x[QS_PSI] - sp->yaw);
-    qs_control_metrics_update(&m->u, t, in[QS_U]);
-    qs_control_metrics_update(&m->tau_theta, t, in[QS_TAU_THETA]);
-    qs_control_metrics_update(&m->tau_phi, t, in[QS_TAU_PHI]);
-    qs_control_metrics_update(&m->tau_psi, t, in[QS_TAU_PSI]);
+    qs_run_metrics_lanes_update(m, t, x, sp->position, sp->yaw, in);
 }
 
 void qs_sim_metrics_finish(const qs_run_metrics *m, qs_run_metrics_result *out)
