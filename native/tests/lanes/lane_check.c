@@ -9,13 +9,17 @@
  * qs_plant_derivative bit for bit; its RK4 step against the classical step written here on the
  * scalar derivative; the Table 1 stepper (lanes/sinusoids_lane.h) over 3,000 steps (past two
  * resynchronisations), each lane its own amplitudes, rates, phases and step, against the scalar
- * qs_sinusoids_rk4. */
+ * qs_sinusoids_rk4; the streaming metrics (lanes/metrics_lane.h) over random signals, every lane
+ * its own references, offsets and errors (crossing the bands, exact zeros, sign flips, yaw errors
+ * beyond pi), each lane taken out at its own step, against metrics.c on the same samples (the
+ * state and the finished results, memcmp). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "../../src/internal.h"
 #include "../../src/lanes/lane_sincos.h"
+#include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
 #include "../../src/sim/sim_internal.h"
@@ -188,6 +192,145 @@ static int check_stepper_and_rk4(long *checks)
     return failed;
 }
 
+/* An error sample around a band of |step| (outside, inside, exactly zero, either sign) */
+static qs_real metrics_error(unsigned long *rng, qs_real abs_step, int step)
+{
+    const qs_real kind = draw(rng, 0, 1);
+    const qs_real scale = abs_step > 0 ? abs_step : 1;
+    if (kind < QS_R(0.1))
+        return 0;
+    if (kind < QS_R(0.15))
+        return QS_R(0.02) * scale * (draw(rng, 0, 1) < QS_R(0.5) ? 1 : -1);   /* on the band */
+    return draw(rng, -1, 1) * scale * (step < 40 ? QS_R(1.2) : QS_R(0.08));
+}
+
+/* A command around its offset: exactly the offset, or either side */
+static qs_real metrics_command(unsigned long *rng, qs_real offset)
+{
+    const qs_real kind = draw(rng, 0, 1);
+    if (kind < QS_R(0.15))
+        return offset;
+    return offset + draw(rng, -1, 1) * (kind < QS_R(0.6) ? QS_R(1e-3) : 2);
+}
+
+/* A yaw: mostly inside (-pi, pi], sometimes pi or -pi themselves, sometimes beyond */
+static qs_real metrics_yaw(unsigned long *rng)
+{
+    const qs_real kind = draw(rng, 0, 1);
+    if (kind < QS_R(0.03))
+        return QS_PI;
+    if (kind < QS_R(0.06))
+        return -QS_PI;
+    return draw(rng, -1, 1) * (kind < QS_R(0.8) ? 3 : 12);
+}
+
+static int check_metrics(long *checks)
+{
+    enum { TRIALS = 60, STEPS = 400 };
+    unsigned long rng = 2024;
+    int failed = 0, trial;
+    for (trial = 0; trial < TRIALS; ++trial) {
+        qs_run_metrics scalar[QS_W], taken[QS_W];
+        qs_run_metrics_lanes lanes;
+        qs_real position[QS_W][3], yaw[QS_W], hover[QS_W];
+        int out_at[QS_W], k, i, step;
+        const qs_real h = trial % 3 == 0 ? QS_R(1e-3) : draw(&rng, QS_R(1e-4), QS_R(0.02));
+        memset(scalar, 0, sizeof scalar);
+        memset(taken, 0, sizeof taken);
+        memset(&lanes, 0, sizeof lanes);
+        for (k = 0; k < QS_W; ++k) {
+            qs_run_metrics *m = &scalar[k];
+            qs_axis_metrics *axes[4];
+            axes[0] = &m->x; axes[1] = &m->y; axes[2] = &m->z; axes[3] = &m->psi;
+            for (i = 0; i < 3; ++i)
+                position[k][i] = draw(&rng, -2, 2);
+            yaw[k] = draw(&rng, -3, 3);
+            hover[k] = draw(&rng, 1, 20);
+            for (i = 0; i < 4; ++i) {
+                const qs_real reference = i < 3 ? position[k][i] : yaw[k];
+                const int same = (trial + k + i) % 7 == 0;   /* a zero step: no band */
+                qs_axis_metrics_init(axes[i], reference,
+                                     same ? reference : reference - draw(&rng, -3, 3));
+            }
+            qs_control_metrics_init(&m->u, hover[k]);
+            qs_control_metrics_init(&m->tau_theta, 0);
+            qs_control_metrics_init(&m->tau_phi, 0);
+            qs_control_metrics_init(&m->tau_psi, 0);
+            qs_tracking_metrics_init(&m->tracking);
+            m->tracking.ticks = 10 + k;
+            m->tracking.saturated_ticks = k;
+            taken[k].tracking.ticks = 10 + k;
+            taken[k].tracking.saturated_ticks = k;
+            qs_run_metrics_lanes_put(&lanes, k, m);
+            /* the step at which the lane leaves: before its first sample, at the end, between */
+            out_at[k] = (trial + k) % 5 == 0 ? 0 : ((trial + k) % 5 == 1 ? STEPS
+                                                   : 1 + (int)draw(&rng, 0, STEPS - 1));
+        }
+        for (step = 0; step <= STEPS; ++step) {
+            const qs_real t = (qs_real)step * h;
+            qs_real x[QS_W][12], in[QS_W][4];
+            qs_lane xl[12], pl[3], yl, il[4];
+            for (k = 0; k < QS_W; ++k) {
+                if (step == out_at[k])
+                    qs_run_metrics_lanes_get(&lanes, k, &taken[k]);
+                for (i = 0; i < 12; ++i)
+                    x[k][i] = draw(&rng, -5, 5);
+                x[k][QS_X] = position[k][0] + metrics_error(&rng, QS_FABS(scalar[k].x.step), step);
+                x[k][QS_Y] = position[k][1] + metrics_error(&rng, QS_FABS(scalar[k].y.step), step);
+                x[k][QS_Z] = position[k][2] + metrics_error(&rng, QS_FABS(scalar[k].z.step), step);
+                x[k][QS_PSI] = metrics_yaw(&rng);
+                in[k][QS_U] = metrics_command(&rng, hover[k]);
+                for (i = 1; i < 4; ++i)
+                    in[k][i] = metrics_command(&rng, 0);
+                if (step >= out_at[k] && (trial + k) % 2) {   /* a lane out: whatever it holds */
+                    x[k][QS_X] = (qs_real)NAN;
+                    x[k][QS_PSI] = (qs_real)INFINITY;
+                    in[k][QS_U] = (qs_real)NAN;
+                }
+                if (step < out_at[k]) {   /* the oracle: metrics.c on the lane's samples */
+                    qs_run_metrics *m = &scalar[k];
+                    const qs_real e[3] = {x[k][QS_X] - position[k][0], x[k][QS_Y] - position[k][1],
+                                          x[k][QS_Z] - position[k][2]};
+                    qs_axis_metrics_update(&m->x, t, x[k][QS_X], position[k][0]);
+                    qs_axis_metrics_update(&m->y, t, x[k][QS_Y], position[k][1]);
+                    qs_axis_metrics_update(&m->z, t, x[k][QS_Z], position[k][2]);
+                    qs_axis_metrics_update(&m->psi, t, x[k][QS_PSI], yaw[k]);
+                    qs_tracking_metrics_update(&m->tracking, t, e, x[k][QS_PSI] - yaw[k]);
+                    qs_control_metrics_update(&m->u, t, in[k][QS_U]);
+                    qs_control_metrics_update(&m->tau_theta, t, in[k][QS_TAU_THETA]);
+                    qs_control_metrics_update(&m->tau_phi, t, in[k][QS_TAU_PHI]);
+                    qs_control_metrics_update(&m->tau_psi, t, in[k][QS_TAU_PSI]);
+                }
+            }
+            if (step == STEPS)
+                break;
+            gather_rows(xl, x[0], 12, 12);
+            gather_rows(pl, position[0], 3, 3);
+            gather_rows(il, in[0], 4, 4);
+            yl = qs_lane_gather(yaw, sizeof yaw[0], QS_W, 0);
+            qs_run_metrics_lanes_update(&lanes, t, xl, pl, yl, il);
+        }
+        for (k = 0; k < QS_W; ++k) {
+            qs_run_metrics_result a, b;
+            memset(&a, 0, sizeof a);
+            memset(&b, 0, sizeof b);
+            qs_sim_metrics_finish(&scalar[k], &a);
+            qs_sim_metrics_finish(&taken[k], &b);
+            if (memcmp(&scalar[k], &taken[k], sizeof scalar[k]) != 0
+                || memcmp(&a, &b, sizeof a) != 0) {
+                if (failed < 5)
+                    printf("FAIL W=%d trial %d lane %d (out at %d): metrics differ (iae x %.17g, "
+                           "scalar %.17g; sign changes u %ld, scalar %ld)\n", QS_W, trial, k,
+                           out_at[k], (double)taken[k].x.iae, (double)scalar[k].x.iae,
+                           taken[k].u.sign_changes, scalar[k].u.sign_changes);
+                ++failed;
+            }
+            *checks += 2;
+        }
+    }
+    return failed;
+}
+
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -265,5 +408,6 @@ int LANE_CHECK(long *checks)
             }
         }
     }
-    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks);
+    return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks)
+           + check_metrics(checks);
 }
