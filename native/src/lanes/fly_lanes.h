@@ -4,13 +4,15 @@
  * for step and in the same order of operations: the plant's RK4 step, the Table 1 stepper and the
  * domain check run over lanes (lanes/paper_plant_lane.h, sinusoids_lane.h); the paper's laws run
  * over lanes where lanes/paper_laws_lane.h covers the flight's options; everything else (the
- * reference, the turbulence at its own rate, the sensor, the metrics, the recording, and the
+ * reference, the turbulence at its own rate, the sensor, the recording, and the
  * controllers the lane laws do not cover) is called per flight through the very functions
  * qs_simulate calls (sim_internal.h), so a flight's result is the same bits whatever the width,
  * the level and its neighbours in the group. A flight that leaves the domain records its status,
  * time and state as qs_simulate does and stops counting; its lane goes on computing unread values
- * until the group ends. */
+ * until the group ends. The streaming metrics run over lanes too (lanes/metrics_lane.h, one update
+ * per step): a flight's are taken out of its lane when it leaves, or at the end. */
 #include "../sim/sim_internal.h"
+#include "metrics_lane.h"
 #include "paper_plant_lane.h"
 #include "sinusoids_lane.h"
 
@@ -137,6 +139,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const qs_real h = control_dt / (qs_real)sim->substeps;
     lane_flight f[QS_W];
     lane_stepper stepper;
+    qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_plant_params plants[QS_W];
     qs_plant_lanes plant;
     qs_lane x[12];
@@ -179,6 +182,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         fk->wind_every = qs_sim_wind_every(fk->sc, h);
         qs_sensor_init(&fk->sensor, &fk->sc->noise, fk->sc->seed);
     }
+    for (k = 0; k < QS_W; ++k)   /* the lanes past count copy flight 0's */
+        qs_run_metrics_lanes_put(&metrics, k, &f[k < count ? k : 0].metrics);
     stepper_init(&stepper, f, count, h);
 
     for (step = 0; step <= steps && live > 0; ++step) {
@@ -215,11 +220,20 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 fk->summary->fail_time = t;
                 for (j = 0; j < 12; ++j)
                     fk->summary->fail_state[j] = xk[j];
+                qs_run_metrics_lanes_get(&metrics, k, &fk->metrics);   /* as they are now */
                 active[k] = 0;
                 --live;
                 continue;
             }
-            qs_sim_metrics_update(&fk->metrics, t, xk, &fk->sp, fk->held.input);
+        }
+        if (live > 0) {   /* the metrics of every lane still flying, in one update */
+            qs_lane position[3], yaw, command[4];
+            for (i = 0; i < 3; ++i)
+                position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
+            yaw = qs_lane_gather(&f[0].sp.yaw, sizeof f[0], count, 0);
+            for (i = 0; i < 4; ++i)
+                command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
+            qs_run_metrics_lanes_update(&metrics, t, x, position, yaw, command);
         }
         if (step == steps || live == 0)
             break;
@@ -246,6 +260,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         }
     }
     for (k = 0; k < count; ++k) {
+        if (active[k])
+            qs_run_metrics_lanes_get(&metrics, k, &f[k].metrics);
         qs_sim_metrics_finish(&f[k].metrics, &f[k].summary->metrics);
         f[k].summary->n_records = f[k].n_records;
         f[k].summary->status = f[k].status;
