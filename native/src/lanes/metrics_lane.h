@@ -34,6 +34,19 @@ static inline void qs_lane_count(long *counter, qs_lane_mask mask)
     *counter += mask != 0;
 }
 
+/* the sign of a command, -1, 0 or 1: an int at one lane (qs_control_metrics.last_sign) */
+typedef int qs_lane_sign;
+
+static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
+{
+    return (v > 0) - (v < 0);
+}
+
+static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
+{
+    return mask ? a : b;
+}
+
 /* qs_wrap_pi (internal.h) */
 static inline qs_lane qs_lane_wrap_pi(qs_lane a)
 {
@@ -81,6 +94,20 @@ static inline void qs_lane_count(qs_lane *counter, qs_lane_mask mask)
     *counter += qs_lane_select(mask, qs_lane_splat(1), qs_lane_splat(0));
 }
 
+/* the sign of a command, -1, 0 or 1, lane by lane (sgn; 0 for NaN) */
+typedef qs_lane qs_lane_sign;
+
+static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
+{
+    return qs_lane_select(v > 0, qs_lane_splat(1),
+                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
+}
+
+static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
+{
+    return qs_lane_select(mask, a, b);
+}
+
 /* qs_wrap_pi at every lane: the lanes out of (-pi, pi] (rare) through the scalar function itself */
 static inline qs_lane qs_lane_wrap_pi(qs_lane a)
 {
@@ -95,13 +122,6 @@ static inline qs_lane qs_lane_wrap_pi(qs_lane a)
 }
 
 #endif /* QS_W */
-
-/* sgn(v) lane by lane: -1, 0 or 1 (qs_sgn; 0 for NaN) */
-static inline qs_lane qs_lane_sgn(qs_lane v)
-{
-    return qs_lane_select(v > 0, qs_lane_splat(1),
-                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
-}
 
 /* A sample is outside a band when |e| >= fraction |step| (the rule of python-control's
  * step_info); the settling time is the first sample after the last one outside. */
@@ -145,7 +165,7 @@ static inline void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane val
 static inline void qs_control_lanes_update(qs_control_lanes *m, qs_real t, qs_lane value)
 {
     const qs_lane w = value - m->offset;
-    const qs_lane sign = qs_lane_sgn(w);
+    const qs_lane_sign sign = qs_lane_sign_of(w);
     const qs_lane_mask nonzero = (w > 0) | (w < 0);
     if (m->n == 0) {
         m->t_first = t;
@@ -155,7 +175,7 @@ static inline void qs_control_lanes_update(qs_control_lanes *m, qs_real t, qs_la
         m->total_variation += qs_lane_abs(value - m->v_prev);
     }
     qs_lane_count(&m->sign_changes, nonzero & (m->last_sign != 0) & (sign != m->last_sign));
-    m->last_sign = qs_lane_select(nonzero, sign, m->last_sign);
+    m->last_sign = qs_lane_sign_select(nonzero, sign, m->last_sign);
     m->t_prev = t;
     m->v_prev = value;
     m->n += 1;
