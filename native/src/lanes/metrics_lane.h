@@ -11,15 +11,14 @@
  * are lanes of exact small integers in double. Every branch on the data of the scalar code is a
  * select on the same comparison, so a lane takes the scalar path's values bit for bit; the
  * control ticks (tracking.ticks, saturated_ticks) are not here: they stay per flight.
- *
- * Needs sim_internal.h (qs_run_metrics, qs_wrap_pi) and lane.h included before, or includes
- * them. */
+ */
 #ifndef QUADSMC_METRICS_LANE_H
 #define QUADSMC_METRICS_LANE_H
 
 #include "../internal.h"
 #include "../sim/sim_internal.h"
 #include "lane.h"
+#include "wrap_pi_lane.h"
 
 #if QS_W == 1
 
@@ -45,12 +44,6 @@ static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
 static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
 {
     return mask ? a : b;
-}
-
-/* qs_wrap_pi (internal.h) */
-static inline qs_lane qs_lane_wrap_pi(qs_lane a)
-{
-    return qs_wrap_pi(a);
 }
 
 #else /* QS_W > 1 */
@@ -106,19 +99,6 @@ static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
 static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
 {
     return qs_lane_select(mask, a, b);
-}
-
-/* qs_wrap_pi at every lane: the lanes out of (-pi, pi] (rare) through the scalar function itself */
-static inline qs_lane qs_lane_wrap_pi(qs_lane a)
-{
-    const qs_lane_mask out = (a > QS_PI) | (a <= -QS_PI);
-    if (qs_lane_any(out)) {
-        int k;
-        for (k = 0; k < QS_W; ++k)
-            if (qs_lane_mask_get(out, k))
-                qs_lane_set(&a, k, qs_wrap_pi(qs_lane_get(a, k)));
-    }
-    return a;
 }
 
 #endif /* QS_W */
