@@ -365,6 +365,9 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
         }
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
+#if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
+            qs_sim_metrics_update(&metrics, t, x, &f[0].sp, f[0].held.input);
+#else
             qs_lane position[3], yaw, command[4];
             for (i = 0; i < 3; ++i)
                 position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
@@ -372,6 +375,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             for (i = 0; i < 4; ++i)
                 command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
             qs_run_metrics_lanes_update(&metrics, t, x, position, yaw, command);
+#endif
         }
         if (step == steps || live == 0)
             break;
