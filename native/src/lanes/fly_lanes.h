@@ -7,13 +7,15 @@
  * (lanes/paper_plant_lane.h, rigid_body_lane.h, sinusoids_lane.h); the paper's laws run
  * over lanes where lanes/paper_laws_lane.h covers the flight's options; everything else (the
  * reference, the turbulence at its own rate, the sensor, the paper's 12-state of the rigid body
- * (qs_plant_paper_state), the metrics, the recording, and the
+ * (qs_plant_paper_state), the recording, and the
  * controllers the lane laws do not cover) is called per flight through the very functions
  * qs_simulate calls (sim_internal.h), so a flight's result is the same bits whatever the width,
  * the level and its neighbours in the group. A flight that leaves the domain records its status,
  * time and state as qs_simulate does and stops counting; its lane goes on computing unread values
- * until the group ends. */
+ * until the group ends. The streaming metrics run over lanes too (lanes/metrics_lane.h, one update
+ * per step): a flight's are taken out of its lane when it leaves, or at the end. */
 #include "../sim/sim_internal.h"
+#include "metrics_lane.h"
 #include "paper_laws_lane.h"
 #include "paper_plant_lane.h"
 #include "rigid_body_lane.h"
@@ -343,6 +345,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     lane_plant plant;
     lane_laws laws;
     const int lanes_law = laws_in_lanes(sc[0]);
+    qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
+    qs_lane paper_lanes[12];        /* the rigid body's paper 12-state, for the metrics */
     qs_lane x[QS_PLANT_MAX_STATE];
     int active[QS_W], status[QS_W], i, k, live = count;
     size_t step;
@@ -376,6 +380,10 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         fk->wind_every = qs_sim_wind_every(fk->sc, h);
         qs_sensor_init(&fk->sensor, &fk->sc->noise, fk->sc->seed);
     }
+    for (k = 0; k < QS_W; ++k)   /* the lanes past count copy flight 0's */
+        qs_run_metrics_lanes_put(&metrics, k, &f[k < count ? k : 0].metrics);
+    for (i = 0; i < 12; ++i)
+        paper_lanes[i] = qs_lane_splat(0);
     stepper_init(&stepper, f, count, h);
     if (lanes_law)
         laws_init(&laws, f);
@@ -402,6 +410,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             lane_flight *fk = &f[k];
             qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
             const qs_real *paper;
+            int j;
             if (!active[k])
                 continue;
             state_of_lane(x, plant.n_state, k, xk);
@@ -427,7 +436,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                                     &fk->held, &fk->sp, w_now);
             }
             if (fk->status != QS_OK) {
-                int j;
+                qs_run_metrics_lanes_get(&metrics, k, &fk->metrics);   /* as they are now */
                 fk->summary->fail_time = t;
                 for (j = 0; j < 12; ++j)
                     fk->summary->fail_state[j] = paper[j];
@@ -437,7 +446,23 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 --live;
                 continue;
             }
-            qs_sim_metrics_update(&fk->metrics, t, paper, &fk->sp, fk->held.input);
+            if (plant.rigid)
+                for (j = 0; j < 12; ++j)
+                    qs_lane_set(&paper_lanes[j], k, paper[j]);
+        }
+        if (live > 0) {   /* the metrics of every lane still flying, in one update */
+            const qs_lane *state = plant.rigid ? paper_lanes : x;
+#if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
+            qs_sim_metrics_update(&metrics, t, state, &f[0].sp, f[0].held.input);
+#else
+            qs_lane position[3], yaw, command[4];
+            for (i = 0; i < 3; ++i)
+                position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
+            yaw = qs_lane_gather(&f[0].sp.yaw, sizeof f[0], count, 0);
+            for (i = 0; i < 4; ++i)
+                command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
+            qs_run_metrics_lanes_update(&metrics, t, state, position, yaw, command);
+#endif
         }
         if (step == steps || live == 0)
             break;
@@ -463,6 +488,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         }
     }
     for (k = 0; k < count; ++k) {
+        if (active[k])
+            qs_run_metrics_lanes_get(&metrics, k, &f[k].metrics);
         qs_sim_metrics_finish(&f[k].metrics, &f[k].summary->metrics);
         f[k].summary->n_records = f[k].n_records;
         f[k].summary->status = f[k].status;

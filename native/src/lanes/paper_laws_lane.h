@@ -15,6 +15,7 @@
 #include "../flight/flight_internal.h"
 #include "lane_sincos.h"
 #include "attitude_lane.h"
+#include "wrap_pi_lane.h"
 
 /* --- what the laws read, one lane per flight: at one lane the scalar structs themselves (so
  *     flight/paper_laws.c, ftsmc.c, ntsmc.c and altitude.c are this code at QS_W = 1), at W lanes
@@ -228,7 +229,6 @@ static inline qs_lane qs_lane_exp(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_EX
 #define qs_lane_sig qs_sig
 #define qs_lane_pow_nonneg qs_pow_nonneg
 #define qs_lane_switch qs_switch
-#define qs_lane_wrap_pi qs_wrap_pi
 #else
 static inline qs_lane qs_lane_sgn(qs_lane v)   /* (v > 0) - (v < 0), 0 for NaN */
 {
@@ -279,16 +279,6 @@ static inline qs_lane qs_lane_switch(const qs_lane_switch_params *p, qs_lane s)
     default:
         return qs_lane_sgn(s);
     }
-}
-
-/* the angle wrapped to (-pi, pi], lane by lane only where some lane is outside */
-static inline qs_lane qs_lane_wrap_pi(qs_lane a)
-{
-    qs_lane y = a;
-    if (!qs_lane_any((a > QS_PI) | (a <= -QS_PI)))
-        return a;
-    QS_LANE_MAP1(qs_wrap_pi, a, y);
-    return y;
 }
 #endif
 
