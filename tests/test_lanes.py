@@ -419,3 +419,46 @@ def test_bench_text_has_a_table_of_the_levels():
     assert "batches above at avx2" in table[0]
     assert table[2].split() == ["scalar", "1", "5.00", "1.00", "10"]
     assert table[4].split() == ["avx2", "4", "20.00", "4.00", "10"]
+
+
+# The forms the lanes keep as branches (one form per group), each on a moving reference with
+# several plant steps per control tick: the set-point lanes between ticks, the observer, the
+# measured acceleration, the remedies, the printed forms and the NTSMC's command filter and
+# literal l_g, every flight with its own gains.
+FORMS = [
+    ("ftsmc", {"ftsmc.acceleration": "observer", "ftsmc.switching_y": "tanh",
+               "ftsmc.switching_x": "sat", "yaw.switching": "tanh"}),
+    ("ftsmc", {"ftsmc.acceleration": "measured", "ftsmc.disturbance": "feedforward",
+               "ftsmc.reaching_linear_term": "position"}),
+    ("ftsmc", {"ftsmc.disturbance": "printed", "ftsmc.pitch_law": "printed",
+               "ftsmc.x_sign": "printed", "ftsmc.frame": "yaw", "yaw.law": "literal"}),
+    ("ntsmc", {"ntsmc.command_filter_omega": 40.0, "ntsmc.disturbance": "feedforward"}),
+    ("ntsmc", {"ntsmc.variant": "literal", "ntsmc.switching_y": "sat"}),
+]
+
+
+@pytest.mark.parametrize("controller,form", FORMS)
+def test_every_form_of_the_paper_laws_on_a_path_with_substeps(controller, form):
+    base = quadsmc.load_scenario("paper", {
+        "sim.duration": 0.8, "sim.substeps": 3, "reference.kind": "circle",
+        "reference.center": [0.0, 0.0, 1.0], "reference.freq": [0.3, 0.3, 0.0],
+        "reference.radius": [1.0, 1.0, 0.0], **form})
+    n = BEST.width + 3
+    scenarios = [with_values(base, {"reference.radius": [1.0 + 0.1 * i, 0.8, 0.0],
+                                    "altitude.k_z2": 1.0 + 0.05 * i, "sim.seed": 7 + i,
+                                    f"{controller}.beta_y": 1.0 + 0.03 * i})
+                 for i in range(n)]
+    c_array = core.to_c_array(scenarios, controller)
+    every = 5
+    capacity = int(lib.qs_record_count(ffi.addressof(c_array[0].sim), every))
+    ref, ref_records = _singles(c_array, n, capacity, every)
+    assert all(ref[i].status == 0 for i in range(n))
+    for level in isa.available():
+        name = level.name
+        for cap, ev in ((capacity, every), (0, 0)):
+            code, in_lanes, got, records = _batch(c_array, n, level, cap, ev)
+            want, want_records = (ref, ref_records) if cap else _singles(c_array, n, 0, 0)
+            assert code == 0 and in_lanes == n
+            assert _same_bytes(got, want, n), (name, cap)
+            if cap:
+                assert records.tobytes() == want_records.tobytes(), name

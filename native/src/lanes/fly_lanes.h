@@ -212,6 +212,8 @@ typedef struct {
     qs_lane_law_params params;
     qs_lane_law_memory memory;
     qs_lane_setpoint sp;
+    qs_lane input[4];   /* the paper plant's input of the last tick, lane by lane (the lanes that
+                           left the domain at it hold unread values) */
 } lane_laws;
 
 /* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC on the paper's plant
@@ -300,6 +302,10 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     else
         qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, &command,
                              diag, status);
+    laws->input[QS_U] = command.thrust;
+    laws->input[QS_TAU_THETA] = command.torque[0];
+    laws->input[QS_TAU_PHI] = command.torque[1];
+    laws->input[QS_TAU_PSI] = command.torque[2];
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         int j;
@@ -347,6 +353,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const int lanes_law = laws_in_lanes(sc[0]);
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state, for the metrics */
+    qs_lane input[8], gamma[3][6], wind[3][3];
+    int any_records = 0, moving_reference = 0, any_wind = 0, any_gust = 0, wind_changed = 1;
     qs_lane x[QS_PLANT_MAX_STATE];
     int active[QS_W], status[QS_W], i, k, live = count;
     size_t step;
@@ -388,12 +396,24 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     if (lanes_law)
         laws_init(&laws, f);
 
+    for (k = 0; k < count; ++k) {
+        any_records |= f[k].records != NULL;
+        moving_reference |= f[k].sc->reference.kind != QS_REFERENCE_SETPOINT;
+        any_wind |= f[k].wind.active;
+        any_gust |= f[k].wind.active && f[k].sc->wind.gust.duration > 0;
+    }
+    for (i = 0; i < 8; ++i)
+        input[i] = qs_lane_splat(0);
     for (step = 0; step <= steps && live > 0; ++step) {
         const qs_real t = (qs_real)step * h;
         const int tick = step % substeps == 0;
-        qs_lane gamma[3][6], wind[3][3], input[8];
+        const int lane_tick = lanes_law && tick;
+        /* what needs the flights one by one at this step: a record, a controller that ticks per
+         * flight, a reference to evaluate, the rigid body's paper 12-state, or an exit */
+        int per_flight = (any_records && step % record_every == 0) || (tick && !lanes_law)
+                         || (moving_reference && step > 0 && !lane_tick) || plant.rigid;
         plant_status(&plant, x, status);
-        if (lanes_law && tick) {   /* the statuses before the tick, then the tick over lanes */
+        if (lane_tick) {   /* the statuses before the tick, then the tick over lanes */
             int want_diag = 0;
             for (k = 0; k < count; ++k) {
                 if (!active[k])
@@ -406,7 +426,9 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             laws_tick(&laws, f, count, active, x, t, control_dt, want_diag);
         }
-        for (k = 0; k < count; ++k) {
+        for (k = 0; k < count && !per_flight; ++k)
+            per_flight = active[k] && (lane_tick ? f[k].status : status[k]) != QS_OK;
+        for (k = 0; k < count && per_flight; ++k) {
             lane_flight *fk = &f[k];
             qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
             const qs_real *paper;
@@ -415,7 +437,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 continue;
             state_of_lane(x, plant.n_state, k, xk);
             paper = qs_plant_paper_state(fk->sc, xk, paper_buffer);
-            if (!(lanes_law && tick)) {
+            if (!lane_tick) {
                 if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&fk->sc->reference, t, &fk->sp);
                 fk->status = status[k];
@@ -438,6 +460,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             if (fk->status != QS_OK) {
                 qs_run_metrics_lanes_get(&metrics, k, &fk->metrics);   /* as they are now */
                 fk->summary->fail_time = t;
+                fk->summary->n_steps = step;
                 for (j = 0; j < 12; ++j)
                     fk->summary->fail_state[j] = paper[j];
                 for (j = 0; plant.rigid && j < plant.n_input; ++j)
@@ -450,46 +473,59 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 for (j = 0; j < 12; ++j)
                     qs_lane_set(&paper_lanes[j], k, paper[j]);
         }
+        if (lanes_law && moving_reference && !lane_tick)   /* between ticks, for the metrics */
+            for (k = 0; k < count; ++k)
+                if (active[k])
+                    put_setpoint(&laws.sp, k, &f[k].sp);
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
 #if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
             qs_sim_metrics_update(&metrics, t, state, &f[0].sp, f[0].held.input);
 #else
             qs_lane position[3], yaw, command[4];
-            for (i = 0; i < 3; ++i)
-                position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
-            yaw = qs_lane_gather(&f[0].sp.yaw, sizeof f[0], count, 0);
-            for (i = 0; i < 4; ++i)
-                command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
+            if (lanes_law) {   /* the tick's own lanes (a set-point's put once) */
+                for (i = 0; i < 3; ++i)
+                    position[i] = laws.sp.position[i];
+                yaw = laws.sp.yaw;
+                for (i = 0; i < 4; ++i)
+                    command[i] = laws.input[i];
+            } else {
+                for (i = 0; i < 3; ++i)
+                    position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
+                yaw = qs_lane_gather(&f[0].sp.yaw, sizeof f[0], count, 0);
+                for (i = 0; i < 4; ++i)
+                    command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
+            }
             qs_run_metrics_lanes_update(&metrics, t, state, position, yaw, command);
 #endif
         }
         if (step == steps || live == 0)
             break;
-        for (i = 0; i < plant.n_input; ++i) {
-            input[i] = qs_lane_splat(0);
-            for (k = 0; k < count; ++k)
-                qs_lane_set(&input[i], k, f[k].input[i]);
-        }
+        if (tick)   /* the commands held until the next tick */
+            for (i = 0; i < plant.n_input; ++i)
+                input[i] = lanes_law ? laws.input[i]
+                                     : qs_lane_gather(&f[0].input[i], sizeof f[0], count, 0);
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
-        winds_of_step(f, count, active, t, h, wind);
+        if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
+            winds_of_step(f, count, active, t, h, wind);
+        wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, x);
-        for (k = 0; k < count; ++k) {
+        for (k = 0; k < count && any_wind; ++k) {
             lane_flight *fk = &f[k];
-            if (!active[k])
-                continue;
-            if ((step + 1) % fk->wind_every == 0) {
+            if (active[k] && fk->sc->wind.turbulence && (step + 1) % fk->wind_every == 0) {
                 qs_real v[3];
                 for (i = 0; i < 3; ++i)
                     v[i] = qs_lane_get(x[plant.velocity + i], k);
                 qs_wind_step(&fk->wind, &fk->sc->wind, v, (qs_real)fk->wind_every * h);
+                wind_changed = 1;
             }
-            fk->summary->n_steps += 1;
         }
     }
     for (k = 0; k < count; ++k) {
-        if (active[k])
+        if (active[k]) {
             qs_run_metrics_lanes_get(&metrics, k, &f[k].metrics);
+            f[k].summary->n_steps = steps;
+        }
         qs_sim_metrics_finish(&f[k].metrics, &f[k].summary->metrics);
         f[k].summary->n_records = f[k].n_records;
         f[k].summary->status = f[k].status;
