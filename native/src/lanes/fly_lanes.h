@@ -274,7 +274,8 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
-    qs_lane_mask tilt;
+    qs_lane_mask tilt, nonfinite;
+    qs_lane probe;
     int status[QS_W], i, k;
     for (i = 0; i < 3; ++i) {
         m.position[i] = x[QS_X + i];
@@ -306,6 +307,10 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     laws->input[QS_TAU_THETA] = command.torque[0];
     laws->input[QS_TAU_PHI] = command.torque[1];
     laws->input[QS_TAU_PSI] = command.torque[2];
+    probe = qs_lane_splat(0);   /* sim.c's input check, qs_any_nonfinite of the 4 inputs */
+    for (i = 0; i < 4; ++i)
+        probe += laws->input[i] * 0;
+    nonfinite = (probe - probe) != 0;
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         int j;
@@ -325,7 +330,7 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
                 = qs_lane_get(command.torque[0], k);
             fk->input[QS_TAU_PHI] = fk->held.input[QS_TAU_PHI] = qs_lane_get(command.torque[1], k);
             fk->input[QS_TAU_PSI] = fk->held.input[QS_TAU_PSI] = qs_lane_get(command.torque[2], k);
-            if (qs_any_nonfinite(fk->held.input, 4))
+            if (qs_lane_mask_get(nonfinite, k))
                 fk->status = QS_DOMAIN_NONFINITE;
         }
         fk->metrics.tracking.ticks += 1;
