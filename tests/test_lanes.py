@@ -151,8 +151,8 @@ def _singles(c_array, n, capacity, every):
     records = np.full((n, capacity, lib.QS_NRECORD), np.nan)
     for i in range(n):
         pointer = ffi.cast("qs_record *", ffi.from_buffer(records[i])) if capacity else ffi.NULL
-        lib.qs_simulate(ffi.addressof(c_array[i]), pointer, capacity, every,
-                        ffi.addressof(summaries[i]))
+        lib.qs_simulate_ticks(ffi.addressof(c_array[i]), pointer, capacity, every, ffi.NULL, 0,
+                              ffi.addressof(summaries[i]))
     return summaries, records
 
 

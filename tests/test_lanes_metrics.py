@@ -36,7 +36,8 @@ def test_exits_in_lanes_match_single_flights(controller):
     array = core.to_c_array(scenarios, controller)
     single = ffi.new("qs_run_summary[]", n)
     for i in range(n):
-        lib.qs_simulate(ffi.addressof(array[i]), ffi.NULL, 0, 0, ffi.addressof(single[i]))
+        lib.qs_simulate_ticks(ffi.addressof(array[i]), ffi.NULL, 0, 0, ffi.NULL, 0,
+                              ffi.addressof(single[i]))
     steps = sorted({single[i].n_steps for i in range(n)})
     if controller == "ntsmc":   # the exits this test is about: several, at different steps
         assert len(steps) >= 4, steps

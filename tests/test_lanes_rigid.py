@@ -54,8 +54,8 @@ def test_rigid_body_batches_fly_in_lanes_identical_to_single_runs():
     records = ffi.new("qs_record[]", n * per_run)
     summaries = ffi.new("qs_run_summary[]", n)
     for i in range(n):
-        lib.qs_simulate(ffi.addressof(array[i]), ffi.addressof(records[i * per_run]), per_run,
-                        EVERY, ffi.addressof(summaries[i]))
+        lib.qs_simulate_ticks(ffi.addressof(array[i]), ffi.addressof(records[i * per_run]),
+                              per_run, EVERY, ffi.NULL, 0, ffi.addressof(summaries[i]))
     statuses = {summaries[i].status for i in range(n)}
     assert {lib.QS_OK, lib.QS_DOMAIN_ROTOR, lib.QS_DOMAIN_ATTITUDE} <= statuses
     assert len({summaries[i].n_steps for i in range(n)}) >= 4   # exits at different steps
@@ -83,7 +83,8 @@ def test_metrics_only_batch_is_identical(level):
     n = len(keep)
     want = ffi.new("qs_run_summary[]", n)
     for i in range(n):
-        lib.qs_simulate(ffi.addressof(array[i]), ffi.NULL, 0, 0, ffi.addressof(want[i]))
+        lib.qs_simulate_ticks(ffi.addressof(array[i]), ffi.NULL, 0, 0, ffi.NULL, 0,
+                              ffi.addressof(want[i]))
     out = ffi.new("qs_run_summary[]", n)
     assert lib.qs_batch_run_isa(array, n, 1, level, ffi.NULL, 0, 0, out, ffi.NULL,
                                 ffi.NULL) == 0

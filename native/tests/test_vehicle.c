@@ -1186,7 +1186,8 @@ static qs_scenario rigid_flight(int kind, int variant)
 }
 
 /* Groups of W and tails, quadrotors and hexacopters mixed in one batch: every flight in lanes,
- * at every ISA level this build and processor have, each the bits of qs_simulate alone. */
+ * at every ISA level this build and processor have, each the bits of sim.c's own loop
+ * (qs_simulate_ticks) alone. */
 static void test_batch_in_lanes(void)
 {
     enum { N = 21, PER_RUN = 601 / 3 + 1, EVERY = 3 };
@@ -1199,7 +1200,7 @@ static void test_batch_in_lanes(void)
     CHECK(qs_record_count(&sc[0].sim, EVERY) == PER_RUN, "records per run");
     memset(want_records, 0, sizeof want_records);
     for (i = 0; i < N; ++i) {
-        qs_simulate(&sc[i], want_records + i * PER_RUN, PER_RUN, EVERY, &want[i]);
+        qs_simulate_ticks(&sc[i], want_records + i * PER_RUN, PER_RUN, EVERY, NULL, 0, &want[i]);
         exits += want[i].status != QS_OK;
     }
     CHECK(exits > 0 && exits < N, "some flights leave the domain (%d of %d)", exits, N);

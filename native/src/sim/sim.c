@@ -2,6 +2,7 @@
  * by fixed-step RK4 with an integer number of substeps per control period, every step recorded
  * (or every record_every-th) and the streaming metrics updated. */
 #include "sim_internal.h"
+#include "lanes_levels.h"
 #include "../lanes/metrics_lane.h"
 #include "../lanes/paper_plant_lane.h"
 #include "../lanes/rigid_body_lane.h"
@@ -255,10 +256,18 @@ size_t qs_tick_count(const qs_sim_config *sim)
 }
 
 /* Runs one scenario. records may be NULL (metrics only); otherwise it must hold
- * qs_record_count(&scenario->sim, record_every) records. Returns the summary's status. */
+ * qs_record_count(&scenario->sim, record_every) records. Returns the summary's status. A flight
+ * the lane kernels cover flies in the batch kernel at one lane (lanes/fly_lanes.h, the same bits
+ * as the loop below, which logs ticks and checks what the kernel is given). */
 int qs_simulate(const qs_scenario *sc, qs_record *records, size_t capacity,
                 size_t record_every, qs_run_summary *summary)
 {
+    if (qs_lanes_cover(sc)
+        && (!records || (record_every > 0 && capacity >= qs_record_count(&sc->sim,
+                                                                         record_every)))) {
+        qs_lanes_fly_scalar(&sc, 1, &records, capacity, record_every, &summary);
+        return summary->status;
+    }
     return qs_simulate_ticks(sc, records, capacity, record_every, NULL, 0, summary);
 }
 
