@@ -10,7 +10,6 @@
 
 #include "lanes_levels.h"
 #include "sim_internal.h"
-#include "../lanes/paper_laws_lane.h"
 
 enum { BATCH_THREADS_FAILED = -1, BATCH_CANCELLED = -2, BATCH_NO_LEVEL = -3 };
 enum { OPEN_GROUPS = 16 };   /* groups being filled at once (flights of different shapes mixed) */
@@ -38,29 +37,6 @@ typedef struct {
     const volatile int *cancel;   /* stop before the next unit when *cancel != 0; may be NULL */
     int cancelled;            /* set when this slice stopped before its last unit */
 } batch_slice;
-
-int qs_lanes_cover(const qs_scenario *sc)
-{
-    return (sc->plant_model == QS_PLANT_PAPER || sc->plant_model == QS_PLANT_RIGID_BODY)
-           && qs_sim_config_valid(&sc->sim) && qs_plant_valid(sc);
-}
-
-/* The same controller (of the same form for the paper's laws: the options the lanes keep as
- * branches), the same plant model (and on the rigid body the same rotor count: one state size and
- * one loop over the rotors for the group), the same steps of the same size. */
-int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
-{
-    const qs_controller_params *a = &first->controller, *b = &other->controller;
-    if (a->kind != b->kind || ((a->kind == QS_CONTROLLER_FTSMC || a->kind == QS_CONTROLLER_NTSMC)
-                               && !qs_lane_laws_same_form(a, b)))
-        return 0;
-    return first->plant_model == other->plant_model
-           && (first->plant_model != QS_PLANT_RIGID_BODY
-               || first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors)
-           && first->sim.substeps == other->sim.substeps
-           && first->sim.control_rate_hz == other->sim.control_rate_hz
-           && qs_sim_control_ticks(&first->sim) == qs_sim_control_ticks(&other->sim);
-}
 
 static void run_unit(const batch_slice *b, const batch_unit *u)
 {

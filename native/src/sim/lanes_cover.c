@@ -1,0 +1,28 @@
+/* lanes_cover.c - which flights the lane kernels fly (qs_simulate and qs_batch_run_isa ask), and
+ * which may share a group (docs/lanes.md). */
+#include "lanes_levels.h"
+#include "sim_internal.h"
+#include "../lanes/paper_laws_lane.h"
+
+int qs_lanes_cover(const qs_scenario *sc)
+{
+    return (sc->plant_model == QS_PLANT_PAPER || sc->plant_model == QS_PLANT_RIGID_BODY)
+           && qs_sim_config_valid(&sc->sim) && qs_plant_valid(sc);
+}
+
+/* The same controller (of the same form for the paper's laws: the options the lanes keep as
+ * branches), the same plant model (and on the rigid body the same rotor count: one state size and
+ * one loop over the rotors for the group), the same steps of the same size. */
+int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
+{
+    const qs_controller_params *a = &first->controller, *b = &other->controller;
+    if (a->kind != b->kind || ((a->kind == QS_CONTROLLER_FTSMC || a->kind == QS_CONTROLLER_NTSMC)
+                               && !qs_lane_laws_same_form(a, b)))
+        return 0;
+    return first->plant_model == other->plant_model
+           && (first->plant_model != QS_PLANT_RIGID_BODY
+               || first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors)
+           && first->sim.substeps == other->sim.substeps
+           && first->sim.control_rate_hz == other->sim.control_rate_hz
+           && qs_sim_control_ticks(&first->sim) == qs_sim_control_ticks(&other->sim);
+}
