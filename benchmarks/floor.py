@@ -47,6 +47,15 @@ What it does, and the assumptions (each also printed):
       Measured cycles per step = median wall time of core.run(c, 0) / 30,000 x the measured
       clock (the best run is shown too).
       Fraction reached = floor / measured: 1.0 would be running at the floor.
+  (e) the lanes (issue 10, docs/lanes.md): the batch kernel flies W flights per step, each
+      counted operation of (a) a W-lane vector operation (the paper FTSMC run calls no libm
+      function the lanes keep scalar; the core's sincos is branch-free over the lanes). Assumed:
+      a W-lane operation issues at the scalar rate measured in (c) (2 per cycle for add and mul,
+      the division's and square root's measured reciprocal throughput), so the vector floor per
+      vehicle-step is the scalar floor / W. Measured: vehicle-steps per CPU second of
+      qs_batch_run_isa at each ISA level the processor has (64 flights of the paper FTSMC run,
+      10 s, one thread, metrics only, best of 3), as cycles per vehicle-step at the clock of (c).
+      Fraction of the vector floor reached = (floor / W) / measured.
 """
 from __future__ import annotations
 
@@ -649,10 +658,39 @@ def floor_model(counted: dict, cyc: dict) -> dict:
                             "libm_at_latency": libm_lat, "total": simple}}
 
 
+def lanes_measure(hz: float, floor_cycles: float) -> list:
+    """(e): the batch kernel at each ISA level against the scalar floor / W."""
+    from quadsmc import core, isa
+    from quadsmc.core import ffi, lib
+    from quadsmc.scenario import load_scenario, with_values
+    base = load_scenario("paper", {"sim.duration": 10.0})
+    flights = 64
+    array = core.to_c_array([with_values(base, {"sim.seed": 1 + i}) for i in range(flights)],
+                            "ftsmc")
+    out = ffi.new("qs_run_summary[]", flights)
+    rows = []
+    for level in isa.available():
+        best = float("inf")
+        for _ in range(3):
+            start = time.process_time()
+            lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0, 0, out, ffi.NULL,
+                                 ffi.NULL)
+            best = min(best, time.process_time() - start)
+        rate = sum(int(out[i].n_steps) for i in range(flights)) / best
+        measured = hz / rate
+        vector_floor = floor_cycles / level.width
+        rows.append({"level": level.name, "lanes": level.width, "vehicle_steps_per_s": rate,
+                     "cycles_per_vehicle_step": measured,
+                     "vector_floor_cycles_per_vehicle_step": vector_floor,
+                     "fraction_of_vector_floor": vector_floor / measured})
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     ap.add_argument("--no-callgrind", action="store_true", help="skip the valgrind part")
+    ap.add_argument("--no-lanes", action="store_true", help="skip the lanes part (e)")
     ap.add_argument("--repeats", type=int, default=50,
                     help="wall-time runs to take the median (and best) of")
     args = ap.parse_args(argv)
@@ -689,6 +727,8 @@ def main(argv=None) -> int:
               "issue_model_fraction": fl["issue_model"]["total"] / measured_cycles}
     if not cg.get("skipped") and "error" not in cg:
         result["ipc"] = cg["instructions_per_step"] / measured_cycles
+    if not args.no_lanes:
+        result["lanes"] = lanes_measure(hz, fl["floor"])
     if args.json:
         print(json.dumps(result, indent=2, default=str))
         return 0
@@ -825,6 +865,16 @@ def report(r: dict) -> None:
           f"(best run: {r['fraction_of_floor_reached_best_run']:.2f}; yardstick: "
           f"{im['total']:.0f} / {r['measured_cycles_per_step']:.0f} = "
           f"{r['issue_model_fraction']:.2f})")
+    if r.get("lanes"):
+        print("(e) the lanes: the scalar floor / W against the batch kernel at each ISA level "
+              "(64 paper FTSMC flights, one thread):")
+        print(f"    {'level':8s} {'lanes':>5s} {'M veh-steps/s':>13s} {'cycles/veh-step':>15s} "
+              f"{'vector floor':>12s} {'fraction':>8s}")
+        for row in r["lanes"]:
+            print(f"    {row['level']:8s} {row['lanes']:5d} {row['vehicle_steps_per_s'] / 1e6:13.2f} "
+                  f"{row['cycles_per_vehicle_step']:15.0f} "
+                  f"{row['vector_floor_cycles_per_vehicle_step']:12.0f} "
+                  f"{row['fraction_of_vector_floor']:8.2f}")
     print("caveats: a 2-vCPU VM on a shared host: clock and timings move by several per cent "
           "between runs (and more when the other vCPU is busy); the floor is for these "
           "operations as written, so removing operations lowers it; libm costs depend on the "

@@ -348,7 +348,7 @@ def test_the_level_is_said_on_stderr_with_the_progress(tmp_path):
 
 def test_a_rigid_body_study_counts_what_the_core_flies_in_lanes(tmp_path, monkeypatch):
     """crazyflie-circle (the rigid body): the count follows the lane kernels' coverage, read
-    from the C core on the same flights (0 while the rigid body falls back to qs_simulate)."""
+    from the C core on the same flights (every flight, now that the kernel flies the rigid body)."""
     from quadsmc.montecarlo import run_montecarlo
     from quadsmc.montecarlo.engine import make_spec, run_scenarios, draw_all
     monkeypatch.delenv(isa.ENV, raising=False)
