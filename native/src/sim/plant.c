@@ -42,15 +42,6 @@ void qs_plant_initial_state(const qs_scenario *sc, qs_real *x)
         x[QS_RB_ROTOR + i] = sc->sim.rotor_speed0[i];
 }
 
-void qs_plant_eval(const qs_scenario *sc, const qs_real *x, const qs_real input[8],
-                   const qs_real gamma[6], const qs_real wind[3], qs_real *x_dot)
-{
-    if (is_rigid(sc))
-        qs_rigid_body_derivative(&sc->vehicle, x, input, wind, gamma, x_dot);
-    else
-        qs_plant_derivative(&sc->plant, x, input, gamma, wind, x_dot);
-}
-
 /* After each RK4 step: the rigid body's quaternion renormalised (RotorPy renormalises after each
  * step too). A quaternion whose norm drifted by more than 1e-6 (squared norm; about 1e-4 in
  * float) means the step no longer integrates a rotation: QS_DOMAIN_ATTITUDE. The lane code of

@@ -53,8 +53,6 @@ static inline int qs_plant_state_size(const qs_scenario *sc)
 }
 
 void qs_plant_initial_state(const qs_scenario *sc, qs_real *x);
-void qs_plant_eval(const qs_scenario *sc, const qs_real *x, const qs_real input[8],
-                   const qs_real gamma[6], const qs_real wind[3], qs_real *x_dot);
 int qs_plant_after_step(const qs_scenario *sc, qs_real *x);
 /* 0 when every value is finite: v * 0 is 0 for a finite v and NaN for an infinite or NaN one,
  * so one test covers the sum. */
