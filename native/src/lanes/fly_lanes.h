@@ -91,20 +91,17 @@ static void state_of_lane(const qs_lane *x, int n, int k, qs_real *out)
 static void domain_status(const qs_lane x[12], int status[QS_W])
 {
     const qs_lane half_pi = qs_lane_splat(QS_PI / 2);
-    qs_lane probe = qs_lane_splat(0);
-    qs_lane_mask nonfinite, tilt;
-    int i, k;
-    for (i = 0; i < 12; ++i)
-        probe += x[i] * 0;
-    nonfinite = (probe - probe) != 0;
+    const qs_lane_mask nonfinite = qs_lane_nonfinite(x, 12);
+    qs_lane_mask tilt;
+    int k;
     tilt = (qs_lane_abs(x[QS_THETA]) >= half_pi) | (qs_lane_abs(x[QS_PHI]) >= half_pi);
     for (k = 0; k < QS_W; ++k)
         status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
                     : (qs_lane_mask_get(tilt, k) ? QS_DOMAIN_TILT : QS_OK);
 }
 
-/* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's rk4_step): zeros without
- * wind, held over the step without a gust. */
+/* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's qs_sim_step_winds, flight
+ * by flight). */
 static void winds_of_step(const lane_flight *f, int count, const int active[QS_W], qs_real t,
                           qs_real h, qs_lane wind[3][3])
 {
@@ -113,17 +110,10 @@ static void winds_of_step(const lane_flight *f, int count, const int active[QS_W
         for (i = 0; i < 3; ++i)
             wind[j][i] = qs_lane_splat(0);
     for (k = 0; k < count; ++k) {
-        qs_real w[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        qs_real w[3][3];
         if (!active[k] || !f[k].wind.active)
             continue;
-        qs_wind_eval(&f[k].wind, &f[k].sc->wind, t, w[0]);
-        if (f[k].sc->wind.gust.duration > 0) {
-            qs_wind_eval(&f[k].wind, &f[k].sc->wind, t + QS_R(0.5) * h, w[1]);
-            qs_wind_eval(&f[k].wind, &f[k].sc->wind, t + h, w[2]);
-        } else {
-            for (i = 0; i < 3; ++i)
-                w[1][i] = w[2][i] = w[0][i];
-        }
+        qs_sim_step_winds(&f[k].wind, &f[k].sc->wind, t, h, w);
         for (j = 0; j < 3; ++j)
             for (i = 0; i < 3; ++i)
                 qs_lane_set(&wind[j][i], k, w[j][i]);
@@ -143,8 +133,8 @@ typedef struct {
 } lane_plant;
 
 /* The plant of the group f[0 .. QS_W) (lanes from count on repeat the first flight) and every
- * lane's initial state (qs_plant_initial_state); input[k] gets the command held before the first
- * tick (sim.c: the rotors' speeds on the rigid body, else zeros). */
+ * lane's initial state (qs_plant_initial_state), with each flight's held command and plant input
+ * before the first tick (qs_sim_flight_start). */
 static void plant_init(lane_plant *pl, lane_flight f[QS_W], qs_lane *x)
 {
     const qs_scenario *first = f[0].sc;
@@ -163,8 +153,7 @@ static void plant_init(lane_plant *pl, lane_flight f[QS_W], qs_lane *x)
         qs_plant_initial_state(f[k].sc, x0);
         for (i = 0; i < pl->n_state; ++i)
             qs_lane_set(&x[i], k, x0[i]);
-        for (i = 0; i < 8; ++i)
-            f[k].input[i] = pl->rigid && i < pl->n_input ? x0[QS_RB_ROTOR + i] : 0;
+        qs_sim_flight_start(f[k].sc, x0, &f[k].held, f[k].input);
     }
     if (pl->rigid)
         qs_rigid_body_lanes_gather(&pl->body, pl->vehicles, sizeof pl->vehicles[0], QS_W);
@@ -275,7 +264,6 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     qs_lane_command command;
     qs_lane diag[12];
     qs_lane_mask tilt, nonfinite;
-    qs_lane probe;
     int status[QS_W], i, k;
     for (i = 0; i < 3; ++i) {
         m.position[i] = x[QS_X + i];
@@ -307,10 +295,7 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     laws->input[QS_TAU_THETA] = command.torque[0];
     laws->input[QS_TAU_PHI] = command.torque[1];
     laws->input[QS_TAU_PSI] = command.torque[2];
-    probe = qs_lane_splat(0);   /* sim.c's input check, qs_any_nonfinite of the 4 inputs */
-    for (i = 0; i < 4; ++i)
-        probe += laws->input[i] * 0;
-    nonfinite = (probe - probe) != 0;
+    nonfinite = qs_lane_nonfinite(laws->input, 4);   /* sim.c's input check */
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         int j;
@@ -376,16 +361,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     plant_init(&plant, f, x);
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
-        qs_run_summary *summary = fk->summary;
-        int j;
-        summary->n_records = summary->n_steps = 0;
-        summary->fail_time = 0;
-        for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
-        for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
-        for (j = 0; j < 4; ++j) fk->held.input[j] = 0;
-        for (j = 0; j < 3; ++j) fk->held.moment[j] = 0;
-        for (j = 0; j < 12; ++j) fk->held.diag[j] = 0;
-        fk->held.saturated = 0;
+        qs_sim_summary_start(fk->summary);
         qs_controller_reset(&fk->memory);
         qs_reference_eval(&fk->sc->reference, 0, &fk->sp);
         qs_sim_metrics_init(&fk->metrics, fk->sc, &fk->sp);
@@ -464,12 +440,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             if (fk->status != QS_OK) {
                 qs_run_metrics_lanes_get(&metrics, k, &fk->metrics);   /* as they are now */
-                fk->summary->fail_time = t;
+                qs_sim_summary_exit(fk->summary, fk->sc, t, xk, paper);
                 fk->summary->n_steps = step;
-                for (j = 0; j < 12; ++j)
-                    fk->summary->fail_state[j] = paper[j];
-                for (j = 0; plant.rigid && j < plant.n_input; ++j)
-                    fk->summary->fail_rotor_speed[j] = xk[QS_RB_ROTOR + j];
                 active[k] = 0;
                 --live;
                 continue;

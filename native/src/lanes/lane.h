@@ -220,6 +220,18 @@ static inline void qs_lane_scatter(qs_lane v, void *base, size_t stride, int cou
     }
 }
 
+/* The lanes where some of x[0 .. n) is not finite: v * 0 is 0 for a finite v and NaN for an
+ * infinite or NaN one, so one test of the sum covers them (sim_internal.h's qs_any_nonfinite,
+ * lane by lane). */
+static inline qs_lane_mask qs_lane_nonfinite(const qs_lane *x, int n)
+{
+    qs_lane probe = qs_lane_splat(0);
+    int i;
+    for (i = 0; i < n; ++i)
+        probe += x[i] * 0;
+    return (probe - probe) != 0;
+}
+
 /* |x| (the sign bit cleared) */
 static inline qs_lane qs_lane_abs(qs_lane x)
 {

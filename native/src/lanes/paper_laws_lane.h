@@ -488,9 +488,7 @@ static inline void qs_lane_measured_acceleration(qs_lane_tick *k)
     const qs_lane *f = k->m->specific_force;
     qs_lane R[9], a[3];
     qs_lane_rotation_from_euler(k->m->euler, R);
-    a[0] = R[0] * f[0] + R[1] * f[1] + R[2] * f[2];   /* R f (internal.h: qs_mat3_vec) */
-    a[1] = R[3] * f[0] + R[4] * f[1] + R[5] * f[2];
-    a[2] = R[6] * f[0] + R[7] * f[1] + R[8] * f[2];
+    qs_lane_mat3_vec(R, f, a);   /* R f */
     qs_lane_to_frame(k, a[0], a[1], k->measured);
     k->measured[2] = a[2] - k->p->model.g;
     qs_lane_altitude_rates(&k->p->altitude, k->sp, k->m->velocity[2], k->measured[2],

@@ -250,12 +250,9 @@ QS_RB_INLINE void qs_lane_rigid_body_status(const qs_lane *x, int n_rotors, qs_l
     const qs_lane slack = QS_R(1e-6) * speed_max;
     const qs_lane low = speed_min - slack, high = speed_max + slack;
     const qs_lane *v = &x[QS_RB_V], *w = &x[QS_RB_W];
-    qs_lane probe = qs_lane_splat(0);
-    qs_lane_mask nonfinite, rotor, fast;
+    const qs_lane_mask nonfinite = qs_lane_nonfinite(x, QS_RB_ROTOR + n_rotors);
+    qs_lane_mask rotor, fast;
     int i, k;
-    for (i = 0; i < QS_RB_ROTOR + n_rotors; ++i)   /* v * 0 is 0 for a finite v, else NaN */
-        probe += x[i] * 0;
-    nonfinite = probe - probe != 0;
     rotor = qs_lane_splat(0) != 0;   /* none yet */
     for (i = 0; i < n_rotors; ++i)
         rotor = rotor | (x[QS_RB_ROTOR + i] < low) | (x[QS_RB_ROTOR + i] > high);

@@ -33,6 +33,63 @@ size_t qs_record_count(const qs_sim_config *sim, size_t record_every)
 }
 
 
+/* The wind at t, t + h/2 and t + h of a plant step: zeros without wind, held over the step
+ * without a gust (the turbulence is held between its own steps). */
+void qs_sim_step_winds(const qs_wind_state *ws, const qs_wind_config *w, qs_real t, qs_real h,
+                       qs_real wind[3][3])
+{
+    int i, j;
+    for (j = 0; j < 3; ++j)
+        for (i = 0; i < 3; ++i)
+            wind[j][i] = 0;
+    if (!ws->active)
+        return;
+    qs_wind_eval(ws, w, t, wind[0]);
+    if (w->gust.duration > 0) {
+        qs_wind_eval(ws, w, t + QS_R(0.5) * h, wind[1]);
+        qs_wind_eval(ws, w, t + h, wind[2]);
+    } else {
+        for (i = 0; i < 3; ++i)
+            wind[1][i] = wind[2][i] = wind[0][i];
+    }
+}
+
+/* A summary before its flight: nothing flown, no failure. */
+void qs_sim_summary_start(qs_run_summary *summary)
+{
+    int j;
+    summary->n_records = summary->n_steps = 0;
+    summary->fail_time = 0;
+    for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
+    for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
+}
+
+/* A flight's start from its initial state x: the command held before the first tick (zeros) and
+ * the plant input (the rigid body's rotors: their speeds). */
+void qs_sim_flight_start(const qs_scenario *sc, const qs_real *x, qs_held_command *held,
+                         qs_real plant_input[8])
+{
+    const int rotors = sc->plant_model == QS_PLANT_RIGID_BODY ? sc->vehicle.rotors.n_rotors : 0;
+    int j;
+    for (j = 0; j < 8; ++j) plant_input[j] = j < rotors ? x[QS_RB_ROTOR + j] : 0;
+    for (j = 0; j < 4; ++j) held->input[j] = 0;
+    for (j = 0; j < 3; ++j) held->moment[j] = 0;
+    for (j = 0; j < 12; ++j) held->diag[j] = 0;
+    held->saturated = 0;
+}
+
+/* What a summary keeps of a flight that left the domain at t: the time, the paper 12-state and
+ * the rigid body's rotor speeds. */
+void qs_sim_summary_exit(qs_run_summary *summary, const qs_scenario *sc, qs_real t,
+                         const qs_real *x, const qs_real paper[12])
+{
+    const int rotors = sc->plant_model == QS_PLANT_RIGID_BODY ? sc->vehicle.rotors.n_rotors : 0;
+    int j;
+    summary->fail_time = t;
+    for (j = 0; j < 12; ++j) summary->fail_state[j] = paper[j];
+    for (j = 0; j < rotors; ++j) summary->fail_rotor_speed[j] = x[QS_RB_ROTOR + j];
+}
+
 /* Classical fourth-order Runge-Kutta over [t, t + h] on the plant's states, input and
  * turbulence held, disturbances and gust at t, t + h/2, t + h: each plant by its step over the
  * lane type at one lane (lanes/paper_plant_lane.h, lanes/rigid_body_lane.h: the lane kernels'
@@ -41,30 +98,19 @@ static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
                      const qs_wind_state *ws, qs_real t, qs_real h, qs_real *x,
                      const qs_real input[8])
 {
-    qs_real gamma_0[6], gamma_half[6], gamma_1[6];
-    qs_real wind_0[3] = {0, 0, 0}, wind_half[3] = {0, 0, 0}, wind_1[3] = {0, 0, 0};
-    int i;
+    qs_real gamma_0[6], gamma_half[6], gamma_1[6], wind[3][3];
     qs_sinusoids_rk4(stepper, &sc->disturbance, gamma_0, gamma_half, gamma_1);
-    if (ws->active) {
-        qs_wind_eval(ws, &sc->wind, t, wind_0);
-        if (sc->wind.gust.duration > 0) {   /* otherwise W is held over the step */
-            qs_wind_eval(ws, &sc->wind, t + QS_R(0.5) * h, wind_half);
-            qs_wind_eval(ws, &sc->wind, t + h, wind_1);
-        } else {
-            for (i = 0; i < 3; ++i)
-                wind_half[i] = wind_1[i] = wind_0[i];
-        }
-    }
+    qs_sim_step_winds(ws, &sc->wind, t, h, wind);
     if (sc->plant_model != QS_PLANT_RIGID_BODY) {
         qs_plant_lanes p;
         qs_plant_lanes_gather(&p, &sc->plant, sizeof sc->plant, 1);
-        qs_lane_paper_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind_0, wind_half, wind_1,
+        qs_lane_paper_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind[0], wind[1], wind[2],
                           x);
     } else {
         qs_rigid_body_lanes p;
         qs_rigid_body_lanes_gather(&p, &sc->vehicle, sizeof sc->vehicle, 1);
-        qs_lane_rigid_body_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind_0, wind_half,
-                               wind_1, x);
+        qs_lane_rigid_body_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind[0], wind[1],
+                               wind[2], x);
     }
 }
 
@@ -278,7 +324,6 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
                       qs_run_summary *summary)
 {
     const qs_sim_config *sim = &sc->sim;
-    const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
     qs_controller_memory memory;
     qs_run_metrics metrics;
     qs_wind_state wind;
@@ -290,12 +335,9 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     const qs_real *paper;
     qs_real h, control_dt;
     size_t steps, i, n_records = 0, wind_every;
-    int status = QS_OK, drift = QS_OK, j;
+    int status = QS_OK, drift = QS_OK;
 
-    summary->n_records = summary->n_steps = 0;
-    summary->fail_time = 0;
-    for (j = 0; j < 12; ++j) summary->fail_state[j] = 0;
-    for (j = 0; j < 8; ++j) summary->fail_rotor_speed[j] = 0;
+    qs_sim_summary_start(summary);
     if (!qs_sim_config_valid(sim) || !qs_plant_valid(sc)) {
         summary->status = QS_ERROR_CONFIG;
         return QS_ERROR_CONFIG;
@@ -309,12 +351,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
     h = control_dt / (qs_real)sim->substeps;
     steps = (size_t)qs_sim_control_ticks(sim) * (size_t)sim->substeps;
     qs_plant_initial_state(sc, x);
-    for (j = 0; j < 8; ++j)   /* the rotors' command before the first tick: their speeds */
-        plant_input[j] = rigid && j < sc->vehicle.rotors.n_rotors ? x[QS_RB_ROTOR + j] : 0;
-    for (j = 0; j < 4; ++j) held.input[j] = 0;
-    for (j = 0; j < 3; ++j) held.moment[j] = 0;
-    for (j = 0; j < 12; ++j) held.diag[j] = 0;
-    held.saturated = 0;
+    qs_sim_flight_start(sc, x, &held, plant_input);
     qs_controller_reset(&memory);
     qs_reference_eval(&sc->reference, 0, &sp);
     qs_sim_metrics_init(&metrics, sc, &sp);
@@ -346,10 +383,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
             qs_sim_write_record(&records[n_records++], sc, t, x, paper, &held, &sp, w_now);
         }
         if (status != QS_OK) {
-            summary->fail_time = t;
-            for (j = 0; j < 12; ++j) summary->fail_state[j] = paper[j];
-            for (j = 0; rigid && j < sc->vehicle.rotors.n_rotors; ++j)
-                summary->fail_rotor_speed[j] = x[QS_RB_ROTOR + j];
+            qs_sim_summary_exit(summary, sc, t, x, paper);
             break;
         }
         qs_sim_metrics_update(&metrics, t, paper, &sp, held.input);

@@ -123,6 +123,13 @@ void qs_sim_write_record(qs_record *rec, const qs_scenario *sc, qs_real t, const
                          const qs_setpoint *sp, const qs_real wind[3]);
 int qs_sim_records_until_tick(const qs_record *records, size_t record_every, size_t i,
                               size_t substeps);
+void qs_sim_step_winds(const qs_wind_state *ws, const qs_wind_config *w, qs_real t, qs_real h,
+                       qs_real wind[3][3]);
+void qs_sim_summary_start(qs_run_summary *summary);
+void qs_sim_flight_start(const qs_scenario *sc, const qs_real *x, qs_held_command *held,
+                         qs_real plant_input[8]);
+void qs_sim_summary_exit(qs_run_summary *summary, const qs_scenario *sc, qs_real t,
+                         const qs_real *x, const qs_real paper[12]);
 const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sensor, qs_real t,
                                      const qs_real *x, const qs_real plant_input[8],
                                      const qs_wind_state *wind, qs_measurement *truth,
