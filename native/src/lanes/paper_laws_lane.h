@@ -13,13 +13,15 @@
 #define QUADSMC_PAPER_LAWS_LANE_H
 
 #include "../flight/flight_internal.h"
+#include "flight_lane.h"
 #include "lane_sincos.h"
 #include "attitude_lane.h"
 #include "wrap_pi_lane.h"
 
 /* --- what the laws read, one lane per flight: at one lane the scalar structs themselves (so
  *     flight/paper_laws.c, ftsmc.c, ntsmc.c and altitude.c are this code at QS_W = 1), at W lanes
- *     structs of the same field names whose reals are lanes and whose options are the group's --- */
+ *     structs of the same field names whose reals are lanes and whose options are the group's
+ *     (the measurement, the set-point and the command: flight_lane.h) --- */
 #if QS_W == 1
 typedef qs_switch_params qs_lane_switch_params;
 typedef qs_ftsmc_channel qs_lane_ftsmc_channel;
@@ -28,9 +30,6 @@ typedef qs_altitude_params qs_lane_altitude_params;
 typedef qs_yaw_params qs_lane_yaw_params;
 typedef qs_controller_params qs_lane_law_params;
 typedef qs_controller_memory qs_lane_law_memory;
-typedef qs_measurement qs_lane_measurement;
-typedef qs_setpoint qs_lane_setpoint;
-typedef qs_command qs_lane_command;
 typedef qs_ftsmc_outputs qs_lane_ftsmc_outputs;
 #else
 typedef struct {
@@ -84,20 +83,6 @@ typedef struct {
     qs_lane observer[3][3], observer_step[15];
     qs_lane observer_omega, observer_dt;
 } qs_lane_law_memory;
-
-typedef struct {
-    qs_lane position[3], velocity[3], euler[3], euler_rate[3], specific_force[3];
-} qs_lane_measurement;
-
-typedef struct {
-    qs_lane position[3], velocity[3], acceleration[3], jerk[3], snap[3];
-    qs_lane yaw, yaw_rate, yaw_acceleration;
-} qs_lane_setpoint;
-
-typedef struct {
-    int kind;                    /* QS_COMMAND_EULER */
-    qs_lane thrust, torque[3];   /* Euler-angle accelerations: the paper's laws' command */
-} qs_lane_command;
 
 typedef struct {
     qs_lane torque, surface, error, error_dot, error_ddot_free, torque_gain, angle_d,
@@ -211,18 +196,7 @@ static inline int qs_lane_laws_same_form(const qs_controller_params *a,
  *     for the scalar core (cbrt, pow, tanh, atan, exp) called lane by lane on the same arguments,
  *     which keeps their bits --- */
 
-/* f applied to each lane: the scalar function's own bits */
-#define QS_LANE_MAP1(f, x, out)                                                                  \
-    do {                                                                                         \
-        int qs_map_k_;                                                                           \
-        for (qs_map_k_ = 0; qs_map_k_ < QS_W; ++qs_map_k_)                                       \
-            qs_lane_set(&(out), qs_map_k_, f(qs_lane_get((x), qs_map_k_)));                     \
-    } while (0)
-
-static inline qs_lane qs_lane_cbrt(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_CBRT, x, y); return y; }
-static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_TANH, x, y); return y; }
-static inline qs_lane qs_lane_atan(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_ATAN, x, y); return y; }
-static inline qs_lane qs_lane_exp(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_EXP, x, y); return y; }
+/* (QS_LANE_MAP1 and qs_lane_cbrt, tanh, atan, exp: flight_lane.h) */
 
 #if QS_W == 1
 #define qs_lane_sgn qs_sgn
