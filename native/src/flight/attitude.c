@@ -8,6 +8,7 @@
  * at |phi| = pi/2 (cos phi = 0); the callers' domain guards keep the attitude away from it. */
 #include "flight_internal.h"
 #include "../lanes/attitude_lane.h"
+#include "../lanes/euler_lane.h"
 
 /* R from q = (x, y, z, w): SciPy's from_quat (which normalises) and as_matrix, the normalisation
  * folded in as the factor 1 / |q|^2 (one division, no square root). q must not be zero. Written
@@ -58,94 +59,47 @@ void qs_rotation_from_euler(const qs_real euler[3], qs_real R[9])
 /* theta = atan2(R20, R22), phi = asin(-R21), psi = atan2(-R01, R11). phi is computed as
  * atan2(-R21, sqrt(R20^2 + R22^2)), the same angle on a rotation (R20^2 + R21^2 + R22^2 = 1 and
  * sqrt(R20^2 + R22^2) = cos phi >= 0), which needs no clamp against rounding, keeps its digits near
- * |phi| = pi/2, where asin loses half of them, and calls no libm function with a domain error. */
+ * |phi| = pi/2, where asin loses half of them, and calls no libm function with a domain error.
+ * This and the maps below are lanes/euler_lane.h at one lane (which writes out W, W^-1 and
+ * W_dot eta_dot): the rigid body's lane measurement and SE(3) over lanes run them at W lanes. */
 void qs_euler_from_rotation(const qs_real R[9], qs_real euler[3])
 {
-    euler[0] = QS_ATAN2(R[6], R[8]);
-    euler[1] = QS_ATAN2(-R[7], QS_SQRT(R[6] * R[6] + R[8] * R[8]));
-    euler[2] = QS_ATAN2(-R[1], R[4]);
-}
-
-/* The sines and cosines of theta and phi that W needs. */
-typedef struct {
-    qs_real st, ct, sph, cph;
-} qs_tilt_trig;
-
-static qs_tilt_trig tilt_trig(const qs_real euler[3])
-{
-    qs_tilt_trig t;
-    qs_sincos(euler[0], &t.st, &t.ct);
-    qs_sincos(euler[1], &t.sph, &t.cph);
-    return t;
+    qs_lane_euler_from_rotation(R, euler);
 }
 
 /* w = W(eta) eta_dot; the columns of W (for theta_dot, phi_dot, psi_dot) are
  * (0, -1, 0), (-ct, 0, st) and (st cph, -sph, ct cph). */
-static void apply_W(const qs_tilt_trig *t, const qs_real rate[3], qs_real w[3])
+void qs_body_rate_from_euler_rate(const qs_real euler[3], const qs_real euler_rate[3],
+                                  qs_real body_rate[3])
 {
-    w[0] = -t->ct * rate[1] + t->st * t->cph * rate[2];
-    w[1] = -rate[0] - t->sph * rate[2];
-    w[2] = t->st * rate[1] + t->ct * t->cph * rate[2];
+    qs_lane_body_rate_from_euler_rate(euler, euler_rate, body_rate);
 }
 
 /* eta_dot = W^-1 w: st w_x + ct w_z = cph psi_dot, ct w_x - st w_z = -phi_dot, and
  * theta_dot = -w_y - sph psi_dot. */
-static void apply_W_inverse(const qs_tilt_trig *t, const qs_real w[3], qs_real rate[3])
+void qs_euler_rate_from_body_rate(const qs_real euler[3], const qs_real body_rate[3],
+                                  qs_real euler_rate[3])
 {
-    const qs_real psi_dot = (t->st * w[0] + t->ct * w[2]) / t->cph;
-    rate[0] = -w[1] - t->sph * psi_dot;
-    rate[1] = t->st * w[2] - t->ct * w[0];
-    rate[2] = psi_dot;
+    qs_lane_euler_rate_from_body_rate(euler, body_rate, euler_rate);
 }
 
-/* W_dot(eta, eta_dot) eta_dot, the part of w_dot = W eta_ddot + W_dot eta_dot that is not in the
- * Euler accelerations. Differentiating the columns of W along eta(t):
+/* M = J (W(eta) eta_ddot + W_dot eta_dot) + w x J w (Euler's equation J w_dot + w x J w = M with
+ * w_dot = d/dt (W eta_dot)). Differentiating the columns of W along eta(t):
  *     d/dt (-ct, 0, st)            = theta_dot (st, 0, ct)
  *     d/dt (st cph, -sph, ct cph)  = theta_dot (ct cph, 0, -st cph) + phi_dot (-st sph, -cph, -ct sph)
  * (the theta column is constant), so with a = theta_dot, b = phi_dot, c = psi_dot
  *     W_dot eta_dot = b d/dt(phi column) + c d/dt(psi column)
  *                   = ( a b st + a c ct cph - b c st sph,
  *                       -b c cph,
- *                       a b ct - a c st cph - b c ct sph ). */
-static void euler_rate_coupling(const qs_tilt_trig *t, const qs_real rate[3], qs_real out[3])
-{
-    const qs_real a = rate[0], b = rate[1], c = rate[2];
-    out[0] = a * b * t->st + a * c * t->ct * t->cph - b * c * t->st * t->sph;
-    out[1] = -b * c * t->cph;
-    out[2] = a * b * t->ct - a * c * t->st * t->cph - b * c * t->ct * t->sph;
-}
-
-void qs_body_rate_from_euler_rate(const qs_real euler[3], const qs_real euler_rate[3],
-                                  qs_real body_rate[3])
-{
-    const qs_tilt_trig t = tilt_trig(euler);
-    apply_W(&t, euler_rate, body_rate);
-}
-
-void qs_euler_rate_from_body_rate(const qs_real euler[3], const qs_real body_rate[3],
-                                  qs_real euler_rate[3])
-{
-    const qs_tilt_trig t = tilt_trig(euler);
-    apply_W_inverse(&t, body_rate, euler_rate);
-}
-
-/* M = J (W(eta) eta_ddot + W_dot eta_dot) + w x J w (Euler's equation J w_dot + w x J w = M with
- * w_dot = d/dt (W eta_dot)). The measurement's euler and euler_rate are used, and w = W eta_dot is
- * computed from them rather than read from body_rate, so that this map and its inverse below are
- * exact inverses for the rates the controller used; on a measurement built by
- * qs_rigid_body_measure (euler_rate = W^-1 body_rate) the two agree to rounding. */
+ *                       a b ct - a c st cph - b c ct sph ).
+ * The measurement's euler and euler_rate are used, and w = W eta_dot is computed from them rather
+ * than read from body_rate, so that this map and its inverse below are exact inverses for the
+ * rates the controller used; on a measurement built by qs_rigid_body_measure
+ * (euler_rate = W^-1 body_rate) the two agree to rounding. */
 void qs_moment_from_euler_accel(const qs_real inertia[9], const qs_measurement *m,
                                 const qs_real eta_ddot[3], qs_real moment[3])
 {
-    const qs_tilt_trig t = tilt_trig(m->euler);
-    qs_real w[3], w_dot[3], coupling[3];
-    int i;
-    apply_W(&t, m->euler_rate, w);
-    apply_W(&t, eta_ddot, w_dot);
-    euler_rate_coupling(&t, m->euler_rate, coupling);
-    for (i = 0; i < 3; ++i)
-        w_dot[i] += coupling[i];
-    qs_euler_moment(inertia, w, w_dot, moment);
+    qs_lane_moment_from_euler_accel(inertia, m->euler, m->euler_rate, eta_ddot, moment);
 }
 
 /* eta_ddot = W^-1 (J^-1 (M - w x J w) - W_dot eta_dot), the same w as above; J^-1 by its
@@ -153,22 +107,5 @@ void qs_moment_from_euler_accel(const qs_real inertia[9], const qs_measurement *
 void qs_euler_accel_from_moment(const qs_real inertia[9], const qs_measurement *m,
                                 const qs_real moment[3], qs_real eta_ddot[3])
 {
-    const qs_tilt_trig t = tilt_trig(m->euler);
-    qs_real w[3], Jw[3], gyro[3], net[3], w_dot[3], coupling[3], inverse[9];
-    int i;
-    apply_W(&t, m->euler_rate, w);
-    qs_mat3_vec(inertia, w, Jw);
-    qs_cross3(w, Jw, gyro);
-    for (i = 0; i < 3; ++i)
-        net[i] = moment[i] - gyro[i];
-    if (qs_mat3_inverse(inertia, inverse) == 0) {
-        for (i = 0; i < 3; ++i)
-            eta_ddot[i] = (qs_real)NAN;   /* no inertia to invert: say so rather than guess */
-        return;
-    }
-    qs_mat3_vec(inverse, net, w_dot);
-    euler_rate_coupling(&t, m->euler_rate, coupling);
-    for (i = 0; i < 3; ++i)
-        w_dot[i] -= coupling[i];
-    apply_W_inverse(&t, w_dot, eta_ddot);
+    qs_lane_euler_accel_from_moment(inertia, m->euler, m->euler_rate, moment, eta_ddot);
 }

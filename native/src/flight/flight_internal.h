@@ -4,6 +4,7 @@
 #define QUADSMC_FLIGHT_INTERNAL_H
 
 #include "../internal.h"
+#include "../lanes/euler_lane.h"
 
 /* The diagnostics of a controller on a desired rotation R_des (pid, sta): the desired pitch and
  * roll as the paper's angles, every other entry zero for the caller to fill. */
@@ -40,18 +41,16 @@ typedef struct {
 
 
 /* Euler's equation for the moment that gives the body the angular acceleration w_dot at the rate
- * w: M = J w_dot + w x J w (the controllers' last step to a moment command). */
+ * w: M = J w_dot + w x J w (the controllers' last step to a moment command): lanes/euler_lane.h
+ * at one lane (the flight code is compiled at one lane alone; the lane kernels call the lane
+ * form). */
+#if QS_W == 1
 static inline void qs_euler_moment(const qs_real inertia[9], const qs_real w[3],
                                    const qs_real w_dot[3], qs_real moment[3])
 {
-    qs_real Jw_dot[3], Jw[3], gyro[3];
-    int i;
-    qs_mat3_vec(inertia, w_dot, Jw_dot);
-    qs_mat3_vec(inertia, w, Jw);
-    qs_cross3(w, Jw, gyro);
-    for (i = 0; i < 3; ++i)
-        moment[i] = Jw_dot[i] + gyro[i];
+    qs_lane_euler_moment(inertia, w, w_dot, moment);
 }
+#endif
 
 /* The switching term of a sliding-mode law under its chattering remedy: sgn(s), sat(s / phi) or
  * tanh(s / phi) (quadsmc_flight.h). */

@@ -2,8 +2,8 @@
  * 3x3 products, written once over qs_lane (lane.h): flight/attitude.c's qs_rotation_from_euler
  * and qs_rotation_from_quaternion are this at one lane, the paper's laws (paper_laws_lane.h) and
  * the rigid body's lane step (rigid_body_lane.h) run it at W lanes. The products are those of
- * internal.h (qs_cross3, qs_mat3_vec, qs_mat3_transpose_vec) in the same order of
- * operations, so that a lane gives their bits. */
+ * internal.h (qs_cross3, qs_mat3_vec, qs_mat3_transpose_vec, qs_mat3_inverse) in the same order
+ * of operations, so that a lane gives their bits (the Euler angles' maps: euler_lane.h). */
 #ifndef QUADSMC_ATTITUDE_LANE_H
 #define QUADSMC_ATTITUDE_LANE_H
 
@@ -73,6 +73,30 @@ static inline void qs_lane_mat3_transpose_vec(const qs_lane A[9], const qs_lane 
     y[0] = A[0] * x[0] + A[3] * x[1] + A[6] * x[2];
     y[1] = A[1] * x[0] + A[4] * x[1] + A[7] * x[2];
     y[2] = A[2] * x[0] + A[5] * x[1] + A[8] * x[2];
+}
+
+/* A^-1 by the adjugate, A^-1 = adj(A) / det(A), returning det(A): internal.h's qs_mat3_inverse
+ * in the same operations, except that a lane whose det is 0 gets adj(A) itself (the reciprocal
+ * taken of 1, no division by zero) where the scalar writes nothing; callers select on det == 0.
+ * (internal.h's is not this at one lane: it is compiled into the lane kernels too, where qs_lane
+ * is a vector and it must stay scalar, as qs_cross3 and qs_mat3_vec beside the two above.) */
+static inline qs_lane qs_lane_mat3_inverse(const qs_lane A[9], qs_lane inverse[9])
+{
+    const qs_lane c00 = A[4] * A[8] - A[5] * A[7];
+    const qs_lane c01 = A[5] * A[6] - A[3] * A[8];
+    const qs_lane c02 = A[3] * A[7] - A[4] * A[6];
+    const qs_lane det = A[0] * c00 + A[1] * c01 + A[2] * c02;
+    const qs_lane r = 1 / qs_lane_select(det == 0, qs_lane_splat(1), det);
+    inverse[0] = c00 * r;
+    inverse[1] = (A[2] * A[7] - A[1] * A[8]) * r;
+    inverse[2] = (A[1] * A[5] - A[2] * A[4]) * r;
+    inverse[3] = c01 * r;
+    inverse[4] = (A[0] * A[8] - A[2] * A[6]) * r;
+    inverse[5] = (A[2] * A[3] - A[0] * A[5]) * r;
+    inverse[6] = c02 * r;
+    inverse[7] = (A[1] * A[6] - A[0] * A[7]) * r;
+    inverse[8] = (A[0] * A[4] - A[1] * A[3]) * r;
+    return det;
 }
 
 #endif /* QUADSMC_ATTITUDE_LANE_H */
