@@ -1,8 +1,8 @@
 /* rigid_body_lane.h - the rigid-body multirotor (RotorPy 3.0.0's Multirotor, quadsmc_rigid_body.h;
  * the equations are written out in sim/rigid_body.c) written once over qs_lane (lane.h): the
  * scalar core's qs_rigid_body_derivative, qs_rigid_body_wrench, the renormalisation after each
- * step (qs_plant_after_step), the domain check (qs_rigid_body_status) and the RK4 step (sim.c)
- * are this at one lane, and the lane kernel (fly_lanes.h) runs it at W lanes, each flight with
+ * step (qs_plant_after_step), the domain check (qs_rigid_body_status), the ideal measurement
+ * (qs_rigid_body_measure) and the RK4 step (sim.c) are this at one lane, and the lane kernel (fly_lanes.h) runs it at W lanes, each flight with
  * its own parameters, so that both give the same bits (native/tests/lanes/lane_check.c). The
  * rotor count is one for all lanes (the batch groups by it, sim/batch.c). Where flights may take
  * different paths (aerodynamics on or off, a rotor command clipped or not) both sides are
@@ -13,6 +13,7 @@
 
 #include "quadsmc.h"
 #include "attitude_lane.h"
+#include "euler_lane.h"
 
 /* The step's pieces inlined into it (GCC and Clang would not always, and the call costs what the
  * wrench costs at one lane). */
@@ -262,6 +263,27 @@ QS_RB_INLINE void qs_lane_rigid_body_status(const qs_lane *x, int n_rotors, qs_l
         status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
                     : qs_lane_mask_get(rotor, k) ? QS_DOMAIN_ROTOR
                     : qs_lane_mask_get(fast, k) ? QS_DOMAIN_SPEED : QS_OK;
+}
+
+/* The ideal sensor (qs_rigid_body_measure): position, velocity and body rate as they are, R from
+ * the quaternion, the Euler angles of R and their rates W^-1 w (euler_lane.h). The specific force
+ * is the caller's (sim.c's qs_sim_measure): at one lane it is left as the scalar leaves it,
+ * over lanes set to 0. */
+static inline void qs_lane_rigid_body_measure(const qs_lane *state, qs_lane_measurement *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->position[i] = state[QS_RB_X + i];
+        out->velocity[i] = state[QS_RB_V + i];
+        out->body_rate[i] = state[QS_RB_W + i];
+    }
+    qs_lane_rotation_from_quaternion(state + QS_RB_Q, out->rotation);
+    qs_lane_euler_from_rotation(out->rotation, out->euler);
+    qs_lane_euler_rate_from_body_rate(out->euler, out->body_rate, out->euler_rate);
+#if QS_W > 1
+    for (i = 0; i < 3; ++i)
+        out->specific_force[i] = qs_lane_splat(0);
+#endif
 }
 
 #endif /* QUADSMC_RIGID_BODY_LANE_H */

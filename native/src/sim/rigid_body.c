@@ -12,7 +12,7 @@
  * RotorPy's M_force = -einsum('ijk,ik->j', hat(r), T + H) is sum_i r_i x (T_i + H_i), since
  * sum_a hat(r)_ab F_a = (hat(r)^T F)_b = -(r x F)_b. The lift, H, flapping and D are on with aero.
  * Per call: one rotation matrix (no trig, no pow), one square root (for |v_B|, with aero). The
- * wrench, the derivative and the domain check are written once over the lane type
+ * wrench, the derivative, the domain check and the measurement are written once over the lane type
  * (lanes/rigid_body_lane.h) and run here at one lane. */
 #include "sim_internal.h"
 #include "../lanes/rigid_body_lane.h"
@@ -72,16 +72,8 @@ void qs_rigid_body_specific_force(const qs_rigid_body_params *p, const qs_real *
 void qs_rigid_body_measure(const qs_rigid_body_params *p, const qs_real *state,
                            qs_measurement *out)
 {
-    int i;
     (void)p;   /* the ideal sensor needs no parameter; kept for sensor offsets to come */
-    for (i = 0; i < 3; ++i) {
-        out->position[i] = state[QS_RB_X + i];
-        out->velocity[i] = state[QS_RB_V + i];
-        out->body_rate[i] = state[QS_RB_W + i];
-    }
-    qs_rotation_from_quaternion(state + QS_RB_Q, out->rotation);
-    qs_euler_from_rotation(out->rotation, out->euler);
-    qs_euler_rate_from_body_rate(out->euler, out->body_rate, out->euler_rate);
+    qs_lane_rigid_body_measure(state, out);   /* lanes/rigid_body_lane.h at one lane */
 }
 
 void qs_rigid_body_hover_speeds(const qs_rigid_body_params *p, qs_real speeds[8])
