@@ -21,16 +21,25 @@
  * metrics (lanes/metrics_lane.h) over random signals, every lane its own references, offsets and
  * errors (crossing the bands, exact zeros, sign flips, yaw errors beyond pi), each lane taken out
  * at its own step, against metrics.c on the same samples (the state and the finished results,
- * memcmp). */
+ * memcmp); the rigid body's measurement (lanes/rigid_body_lane.h), the Euler-angle maps and the
+ * inverse inertia (lanes/euler_lane.h) and SE(3) (lanes/se3_lane.h), every lane its own state
+ * (random quaternions off unit norm, exactly the identity, near the Euler singularity
+ * |phi| -> pi/2 from inside), body rate, inertia (symmetric, unsymmetric, exactly singular: NaN
+ * accelerations), gains, vehicle model and set-point (F = 0 exactly, F along c1), against
+ * qs_rigid_body_measure, qs_euler_accel_from_moment, qs_moment_from_euler_accel,
+ * qs_body_rate_from_euler_rate, qs_desired_rotation, qs_attitude_error and qs_se3_update for that
+ * lane alone, bit for bit. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "../../src/internal.h"
+#include "../../src/flight/flight_internal.h"
 #include "../../src/lanes/lane_sincos.h"
 #include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
 #include "../../src/lanes/rigid_body_lane.h"
+#include "../../src/lanes/se3_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
 #include "../../src/sim/sim_internal.h"
 
@@ -615,6 +624,313 @@ static int check_metrics(long *checks)
     return failed;
 }
 
+/* lane k of n lanes against n scalars */
+static int compare_lane_k(const qs_lane *lanes, const qs_real *scalar, int n, int k,
+                          const char *what, int trial, int failed, long *checks)
+{
+    int i, f = 0;
+    for (i = 0; i < n; ++i) {
+        if (!same_bits(qs_lane_get(lanes[i], k), scalar[i])) {
+            if (failed + f < 5)
+                printf("FAIL W=%d trial %d lane %d: %s %d: %.17g, scalar %.17g\n", QS_W, trial, k,
+                       what, i, (double)qs_lane_get(lanes[i], k), (double)scalar[i]);
+            ++f;
+        }
+        ++*checks;
+    }
+    return f;
+}
+
+/* A state of the rigid body whose attitude is of one of five kinds: a random quaternion off unit
+ * norm, exactly the identity, near the Euler singularity (|phi| just below pi/2, either sign), a
+ * small tilt, or a random rotation of unit norm (through the Euler angles). */
+static void random_attitude_state(unsigned long *rng, int kind, qs_real *x)
+{
+    qs_real euler[3], R[9];
+    int i;
+    for (i = 0; i < QS_RB_MAX_STATE; ++i)
+        x[i] = draw(rng, -3, 3);
+    for (i = 0; i < 3; ++i)
+        x[QS_RB_W + i] = draw(rng, -15, 15);
+    switch (kind) {
+    case 0:
+        for (i = 0; i < 4; ++i)
+            x[QS_RB_Q + i] = draw(rng, -1, 1);
+        x[QS_RB_Q + 3] += x[QS_RB_Q + 3] < 0 ? QS_R(-0.2) : QS_R(0.2);   /* away from zero */
+        return;
+    case 1:
+        x[QS_RB_Q + 0] = x[QS_RB_Q + 1] = x[QS_RB_Q + 2] = 0;
+        x[QS_RB_Q + 3] = 1;
+        return;
+    case 2:
+        euler[0] = draw(rng, -3, 3);
+        euler[1] = (QS_R(1.5707963267948966) - draw(rng, QS_R(1e-7), QS_R(1e-2)))
+                   * (draw(rng, -1, 1) < 0 ? -1 : 1);
+        euler[2] = draw(rng, -3, 3);
+        break;
+    case 3:
+        for (i = 0; i < 3; ++i)
+            euler[i] = draw(rng, QS_R(-0.3), QS_R(0.3));
+        break;
+    default:
+        euler[0] = draw(rng, -3, 3);
+        euler[1] = draw(rng, QS_R(-1.5), QS_R(1.5));
+        euler[2] = draw(rng, -3, 3);
+        break;
+    }
+    qs_rotation_from_euler(euler, R);
+    qs_quaternion_from_rotation(R, x + QS_RB_Q);
+}
+
+/* An inertia: symmetric positive (random_vehicle's), unsymmetric, or exactly singular (det
+ * computes to 0: a row the sum of the others in small integers, or zero) */
+static void random_inertia(unsigned long *rng, int kind, qs_real J[9])
+{
+    static const qs_real dependent[9] = {1, 2, 3, 2, 4, 6, 1, 1, 1};
+    int i;
+    switch (kind) {
+    case 0:
+        for (i = 0; i < 9; ++i)
+            J[i] = 0;
+        J[0] = draw(rng, QS_R(1e-5), QS_R(1e-2));
+        J[4] = draw(rng, QS_R(1e-5), QS_R(1e-2));
+        J[8] = draw(rng, QS_R(2e-5), QS_R(2e-2));
+        J[1] = J[3] = draw(rng, QS_R(-1e-6), QS_R(1e-6));
+        J[2] = J[6] = draw(rng, QS_R(-1e-6), QS_R(1e-6));
+        J[5] = J[7] = draw(rng, QS_R(-1e-6), QS_R(1e-6));
+        return;
+    case 1:
+        for (i = 0; i < 9; ++i)
+            J[i] = draw(rng, -1, 1) + (i % 4 == 0 ? 2 : 0);
+        return;
+    case 2:
+        for (i = 0; i < 9; ++i)
+            J[i] = dependent[i];
+        return;
+    default:
+        for (i = 0; i < 9; ++i)
+            J[i] = 0;
+        return;
+    }
+}
+
+static int check_measure_and_euler(long *checks)
+{
+    unsigned long rng = 4242;
+    int failed = 0, trial, k, i;
+    for (trial = 0; trial < 20000; ++trial) {
+        qs_rigid_body_params v;
+        qs_real x[QS_W][QS_RB_MAX_STATE], J[QS_W][9], M[QS_W][3], eta_ddot[QS_W][3];
+        qs_real acc[3], moment[3], rate[3], w[3], inverse[9];
+        qs_measurement ms[QS_W];
+        qs_lane_measurement ml;
+        qs_lane xl[QS_RB_MAX_STATE], Jl[9], Ml[3], el[3], accl[3], momentl[3], ratel[3], wl[3];
+        qs_lane inversel[9], detl;
+        memset(&v, 0, sizeof v);
+        memset(&ml, 0, sizeof ml);
+        for (k = 0; k < QS_W; ++k) {
+            random_attitude_state(&rng, (trial + k) % 5, x[k]);
+            random_inertia(&rng, (trial + 3 * k) % 23 == 0 ? 2 + k % 2 : (trial + k) % 2, J[k]);
+            for (i = 0; i < 3; ++i) {
+                M[k][i] = draw(&rng, QS_R(-0.1), QS_R(0.1));
+                eta_ddot[k][i] = draw(&rng, -50, 50);
+            }
+            memset(&ms[k], 0, sizeof ms[k]);
+            qs_rigid_body_measure(&v, x[k], &ms[k]);
+        }
+        gather_rows(xl, x[0], QS_RB_MAX_STATE, QS_RB_MAX_STATE);
+        gather_rows(Jl, J[0], 9, 9);
+        gather_rows(Ml, M[0], 3, 3);
+        gather_rows(el, eta_ddot[0], 3, 3);
+        qs_lane_rigid_body_measure(xl, &ml);
+        qs_lane_euler_accel_from_moment(Jl, ml.euler, ml.euler_rate, Ml, accl);
+        qs_lane_moment_from_euler_accel(Jl, ml.euler, ml.euler_rate, el, momentl);
+        qs_lane_body_rate_from_euler_rate(ml.euler, ml.euler_rate, wl);
+        qs_lane_euler_rate_from_body_rate(ml.euler, wl, ratel);
+        detl = qs_lane_mat3_inverse(Jl, inversel);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_measurement *m = &ms[k];
+            qs_real det;
+            failed += compare_lane_k(ml.position, m->position, 3, k, "position", trial, failed,
+                                     checks);
+            failed += compare_lane_k(ml.velocity, m->velocity, 3, k, "velocity", trial, failed,
+                                     checks);
+            failed += compare_lane_k(ml.euler, m->euler, 3, k, "euler", trial, failed, checks);
+            failed += compare_lane_k(ml.euler_rate, m->euler_rate, 3, k, "euler_rate", trial,
+                                     failed, checks);
+            failed += compare_lane_k(ml.rotation, m->rotation, 9, k, "rotation", trial, failed,
+                                     checks);
+            failed += compare_lane_k(ml.body_rate, m->body_rate, 3, k, "body_rate", trial, failed,
+                                     checks);
+            failed += compare_lane_k(ml.specific_force, m->specific_force, 3, k,
+                                     "specific_force", trial, failed, checks);
+            qs_euler_accel_from_moment(J[k], m, M[k], acc);
+            failed += compare_lane_k(accl, acc, 3, k, "euler accel", trial, failed, checks);
+            if (J[k][0] == 1 || J[k][0] == 0) {   /* the singular kinds: NaN, as the scalar */
+                failed += !(acc[0] != acc[0] && acc[1] != acc[1] && acc[2] != acc[2]);
+                ++*checks;
+            }
+            qs_moment_from_euler_accel(J[k], m, eta_ddot[k], moment);
+            failed += compare_lane_k(momentl, moment, 3, k, "moment", trial, failed, checks);
+            qs_body_rate_from_euler_rate(m->euler, m->euler_rate, w);
+            failed += compare_lane_k(wl, w, 3, k, "body rate of euler rate", trial, failed,
+                                     checks);
+            qs_euler_rate_from_body_rate(m->euler, w, rate);
+            failed += compare_lane_k(ratel, rate, 3, k, "euler rate of body rate", trial, failed,
+                                     checks);
+            det = qs_mat3_inverse(J[k], inverse);
+            failed += compare_lane_k(&detl, &det, 1, k, "det", trial, failed, checks);
+            if (det != 0)
+                failed += compare_lane_k(inversel, inverse, 9, k, "inverse", trial, failed,
+                                         checks);
+        }
+    }
+    return failed;
+}
+
+/* SE(3) and its attitude: every lane its own gains, vehicle model, measurement and set-point; F
+ * = 0 exactly (at the set-point with acceleration -g e_z) and F along c1 (b3_des parallel to c1:
+ * the set-point's acceleration (a cos yaw, a sin yaw, -g)) in some lanes; the desired rotation
+ * also on forces drawn directly (zero, along c1 exactly, along -c1, random). */
+static int check_se3(long *checks)
+{
+    unsigned long rng = 31337;
+    int failed = 0, trial, k, i, zero_force = 0, parallel = 0;
+    for (trial = 0; trial < 20000; ++trial) {
+        qs_rigid_body_params v;
+        qs_real x[QS_RB_MAX_STATE], F[QS_W][3], yaw[QS_W];
+        qs_real R_des[9], e_R[3], P[9], torque[3];
+        qs_measurement ms[QS_W];
+        qs_setpoint sp[QS_W];
+        qs_se3_params gains[QS_W];
+        qs_vehicle_model model[QS_W];
+        qs_command cs;
+        qs_lane_measurement ml;
+        qs_lane_setpoint spl;
+        qs_lane_se3_params gl;
+        qs_lane_vehicle_model modell;
+        qs_lane_command cl;
+        qs_lane Fl[3], yawl, Rl[9], R_desl[9], e_Rl[3], Pl[9], thrustl[1];
+        memset(&v, 0, sizeof v);
+        memset(&ml, 0, sizeof ml);
+        memset(&spl, 0, sizeof spl);
+        for (k = 0; k < QS_W; ++k) {
+            const int form = (trial + 2 * k) % 6;   /* 0: F = 0, 1: F along c1, else random */
+            random_attitude_state(&rng, (trial + k) % 5, x);
+            memset(&ms[k], 0, sizeof ms[k]);
+            qs_rigid_body_measure(&v, x, &ms[k]);
+            for (i = 0; i < 3; ++i) {
+                gains[k].kp_position[i] = draw(&rng, 1, 20);
+                gains[k].kd_position[i] = draw(&rng, 1, 10);
+            }
+            gains[k].kp_attitude = draw(&rng, 100, 3000);
+            gains[k].kd_attitude = draw(&rng, 10, 300);
+            model[k].mass = draw(&rng, QS_R(0.02), 2);
+            model[k].g = draw(&rng, QS_R(9.7), QS_R(9.9));
+            random_inertia(&rng, (trial + k) % 2, model[k].inertia);
+            memset(&sp[k], 0, sizeof sp[k]);
+            for (i = 0; i < 3; ++i) {
+                sp[k].position[i] = draw(&rng, -3, 3);
+                sp[k].velocity[i] = draw(&rng, -2, 2);
+                sp[k].acceleration[i] = draw(&rng, -5, 5);
+                sp[k].jerk[i] = draw(&rng, -1, 1);
+                sp[k].snap[i] = draw(&rng, -1, 1);
+            }
+            sp[k].yaw = draw(&rng, -4, 4);
+            sp[k].yaw_rate = draw(&rng, -2, 2);
+            sp[k].yaw_acceleration = draw(&rng, -2, 2);
+            if (form <= 1) {   /* no position or velocity error */
+                const qs_real a = draw(&rng, QS_R(0.5), 5);
+                for (i = 0; i < 3; ++i) {
+                    sp[k].position[i] = ms[k].position[i];
+                    sp[k].velocity[i] = ms[k].velocity[i];
+                }
+                sp[k].acceleration[0] = form == 0 ? 0 : a * qs_cos(sp[k].yaw);
+                sp[k].acceleration[1] = form == 0 ? 0 : a * qs_sin(sp[k].yaw);
+                sp[k].acceleration[2] = -model[k].g;
+            }
+            /* a force drawn directly for qs_desired_rotation */
+            yaw[k] = draw(&rng, -4, 4);
+            switch ((trial + k) % 5) {
+            case 0:
+                F[k][0] = F[k][1] = F[k][2] = 0;
+                break;
+            case 1:
+            case 2: {
+                const qs_real scale = (trial + k) % 5 == 1 ? draw(&rng, QS_R(0.1), 30)
+                                                           : -draw(&rng, QS_R(0.1), 30);
+                qs_real sy, cy;
+                qs_sincos(yaw[k], &sy, &cy);
+                F[k][0] = scale * cy;
+                F[k][1] = scale * sy;
+                F[k][2] = (trial + k) % 3 == 0 ? QS_R(1e-12) : 0;
+                break;
+            }
+            default:
+                for (i = 0; i < 3; ++i)
+                    F[k][i] = draw(&rng, -20, 20);
+                break;
+            }
+            qs_lane_measurement_put(&ml, k, &ms[k]);
+            qs_lane_setpoint_put(&spl, k, &sp[k]);
+            qs_lane_se3_params_put(&gl, k, &gains[k]);
+            qs_lane_vehicle_model_put(&modell, k, &model[k]);
+        }
+        gather_rows(Fl, F[0], 3, 3);
+        yawl = qs_lane_gather(yaw, sizeof yaw[0], QS_W, 0);
+        for (i = 0; i < 9; ++i)
+            Rl[i] = ml.rotation[i];
+        qs_lane_desired_rotation(Fl, yawl, Rl, R_desl);
+        qs_lane_attitude_error(R_desl, Rl, e_Rl, Pl);
+        qs_lane_se3_update(&gl, &modell, &ml, &spl, &cl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_desired_rotation(F[k], yaw[k], ms[k].rotation, R_des);
+            failed += compare_lane_k(R_desl, R_des, 9, k, "desired rotation", trial, failed,
+                                     checks);
+            qs_attitude_error(R_des, ms[k].rotation, e_R, P);
+            failed += compare_lane_k(e_Rl, e_R, 3, k, "e_R", trial, failed, checks);
+            failed += compare_lane_k(Pl, P, 9, k, "P", trial, failed, checks);
+            memset(&cs, 0, sizeof cs);
+            qs_se3_update(&gains[k], &model[k], &ms[k], &sp[k], &cs);
+            thrustl[0] = cl.thrust;
+            for (i = 0; i < 3; ++i)
+                torque[i] = cs.torque[i];
+            failed += compare_lane_k(thrustl, &cs.thrust, 1, k, "se3 thrust", trial, failed,
+                                     checks);
+            failed += compare_lane_k(cl.torque, torque, 3, k, "se3 torque", trial, failed,
+                                     checks);
+            failed += cl.kind != cs.kind;
+            ++*checks;
+            {   /* which of geometric.c's fallbacks the lane took (se3.c's F, its b3_des x c1) */
+                qs_real Fk[3], b3[3], c1[3], b2[3], norm2, sy, cy;
+                for (i = 0; i < 3; ++i)
+                    Fk[i] = model[k].mass
+                            * (-gains[k].kp_position[i] * (ms[k].position[i] - sp[k].position[i])
+                               - gains[k].kd_position[i] * (ms[k].velocity[i] - sp[k].velocity[i])
+                               + sp[k].acceleration[i] + (i == 2 ? model[k].g : 0));
+                norm2 = Fk[0] * Fk[0] + Fk[1] * Fk[1] + Fk[2] * Fk[2];
+                qs_sincos(sp[k].yaw, &sy, &cy);
+                c1[0] = cy;
+                c1[1] = sy;
+                c1[2] = 0;
+                for (i = 0; i < 3; ++i)
+                    b3[i] = norm2 > 0 ? Fk[i] / QS_SQRT(norm2) : ms[k].rotation[3 * i + 2];
+                qs_cross3(b3, c1, b2);
+                zero_force += norm2 == 0;
+                parallel += !(QS_SQRT(b2[0] * b2[0] + b2[1] * b2[1] + b2[2] * b2[2])
+                              > QS_SQRT(QS_EPSILON));
+            }
+        }
+    }
+    if (zero_force < 1000 || parallel < 1000) {   /* both fallbacks taken, in many lanes */
+        printf("FAIL W=%d: SE(3) with F = 0 in %d lanes, b3_des parallel to c1 in %d\n", QS_W,
+               zero_force, parallel);
+        ++failed;
+    }
+    ++*checks;
+    return failed;
+}
+
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -695,5 +1011,5 @@ int LANE_CHECK(long *checks)
     return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks)
            + check_rigid_body(checks) + check_rigid_body_steps(checks)
            + check_rigid_body_domain(checks)
-           + check_metrics(checks);
+           + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks);
 }
