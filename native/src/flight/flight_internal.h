@@ -89,6 +89,15 @@ int qs_ntsmc_update(const qs_controller_params *params, qs_controller_memory *me
                     qs_real t_whole, qs_real t_fraction, qs_real dt, const qs_measurement *m,
                     const qs_setpoint *sp, qs_command *command, qs_real diag[12]);
 
+/* The mixer's QS_SATURATION_PRIORITIZED past its step 1 (mixer.c), for one flight whose
+ * f = rpt + yaw does not fit [f_min, f_max]: the parts of f over its n rotors as step 1 computed
+ * them (a the thrust column of A^+, base = a T, rp the roll-pitch thrusts, rpt = base + rp, yaw),
+ * steps 2 and 3 give f (rpt is overwritten). Returns 1 when anything was given up. The allocation
+ * around it is lanes/mixer_lane.h (qs_mixer_allocate at one lane). */
+int qs_mixer_desaturate(int n, qs_real f_min, qs_real f_max, const qs_real a[8],
+                        const qs_real base[8], const qs_real rp[8], qs_real rpt[8],
+                        const qs_real yaw[8], qs_real f[8]);
+
 /* The PX4 cascade (pid.c): position, velocity and thrust vector, then pid_attitude.c; first = 1
  * on the first tick after a reset (the derivative filters start from the measurement). */
 void qs_pid_reset(qs_pid_memory *memory);

@@ -30,8 +30,13 @@
  *   w_i = sqrt(f_i / k_eta); saturated when lambda < 1, delta != 0 or s < 1.
  * A layout whose thrust column cannot fit at any thrust (possible only with speed_min > 0 and
  * unequal thrust shares) gets s = 0, the middle of its delta bounds, no yaw, and a final clip.
- * Non-finite commands give non-finite speeds (the caller's domain guard reports them). */
+ * Non-finite commands give non-finite speeds (the caller's domain guard reports them).
+ *
+ * qs_mixer_allocate is lanes/mixer_lane.h at one lane (the clip, and step 1 of the prioritized
+ * rule, are written once over lanes for the lane kernels); steps 2 and 3 are qs_mixer_desaturate
+ * below, which the lanes call one flight at a time. */
 #include "flight_internal.h"
+#include "../lanes/mixer_lane.h"
 
 /* inverse of a 4x4 matrix (M is not changed) by Gauss-Jordan elimination with partial pivoting; returns -1 when a
  * pivot is below tolerance times the largest entry of M (numerically singular). */
@@ -238,27 +243,17 @@ static qs_real largest_roll_pitch_scale(int n, const qs_real base[8], const qs_r
     return s_lo <= s_hi ? s_hi : -1;
 }
 
-/* The rule QS_SATURATION_PRIORITIZED in thrust space (see the top of the file); returns 1 when
- * anything was given up. */
-static int prioritized(const qs_mixer *mx, qs_real thrust, const qs_real moment[3], qs_real f[8])
+/* Steps 2 and 3 of QS_SATURATION_PRIORITIZED (see the top of the file) for a command whose
+ * f = rpt + yaw does not fit; step 1 and its parts are computed by the caller (lanes/mixer_lane.h,
+ * flight_internal.h). Returns 1 when anything was given up. */
+int qs_mixer_desaturate(int n, qs_real f_min, qs_real f_max, const qs_real a[8],
+                        const qs_real base[8], const qs_real rp[8], qs_real rpt[8],
+                        const qs_real yaw[8], qs_real f[8])
 {
-    const int n = mx->n_rotors;
-    const qs_real f_min = mx->k_eta * mx->speed_min * mx->speed_min;
-    const qs_real f_max = mx->k_eta * mx->speed_max * mx->speed_max;
-    qs_real base[8], a[8], rp[8], rpt[8], yaw[8], lo, hi, delta = 0, scale = 1, lambda = 1;
-    int i, fits = 1, fits_rp = 1, fallback = 0;
-    for (i = 0; i < n; ++i) {
-        a[i] = mx->inverse[i][0];
-        base[i] = a[i] * thrust;
-        rp[i] = mx->inverse[i][1] * moment[0] + mx->inverse[i][2] * moment[1];
-        rpt[i] = base[i] + rp[i];
-        yaw[i] = mx->inverse[i][3] * moment[2];
-        f[i] = rpt[i] + yaw[i];
-        fits = fits && f[i] >= f_min && f[i] <= f_max;
+    qs_real lo, hi, delta = 0, scale = 1, lambda = 1;
+    int i, fits_rp = 1, fallback = 0;
+    for (i = 0; i < n; ++i)
         fits_rp = fits_rp && rpt[i] >= f_min && rpt[i] <= f_max;
-    }
-    if (fits)
-        return 0;
     if (!fits_rp) {
         if (fitting_interval(n, rpt, a, f_min, f_max, &lo, &hi)) {
             delta = clamp(0, lo, hi);   /* the least |delta| */
@@ -284,28 +279,9 @@ static int prioritized(const qs_mixer *mx, qs_real thrust, const qs_real moment[
     return lambda < 1 || delta != 0 || scale < 1 || fallback;
 }
 
+/* Both rules over lanes (lanes/mixer_lane.h), here at one lane. */
 int qs_mixer_allocate(const qs_mixer *mixer, qs_real thrust, const qs_real moment[3],
                       qs_real speed_command[8])
 {
-    const int n = mixer->n_rotors;
-    const qs_real lo = mixer->speed_min, hi = mixer->speed_max;
-    qs_real f[8];
-    int i, saturated = 0;
-    if (mixer->saturation == QS_SATURATION_CLIP) {
-        for (i = 0; i < n; ++i) {
-            const qs_real s = (mixer->inverse[i][0] * thrust + mixer->inverse[i][1] * moment[0]
-                               + mixer->inverse[i][2] * moment[1]
-                               + mixer->inverse[i][3] * moment[2]) / mixer->k_eta;
-            const qs_real w = qs_sgn(s) * QS_SQRT(QS_FABS(s));
-            speed_command[i] = clamp(w, lo, hi);
-            saturated |= speed_command[i] != w;
-        }
-    } else {
-        saturated = prioritized(mixer, thrust, moment, f);
-        for (i = 0; i < n; ++i)   /* the clip only removes rounding: f is in [f_min, f_max] */
-            speed_command[i] = clamp(QS_SQRT(f[i] / mixer->k_eta), lo, hi);
-    }
-    for (i = n; i < QS_MAX_ROTORS; ++i)
-        speed_command[i] = 0;
-    return saturated;
+    return qs_lane_mixer_allocate(mixer, thrust, moment, speed_command);
 }
