@@ -21,7 +21,10 @@
  * metrics (lanes/metrics_lane.h) over random signals, every lane its own references, offsets and
  * errors (crossing the bands, exact zeros, sign flips, yaw errors beyond pi), each lane taken out
  * at its own step, against metrics.c on the same samples (the state and the finished results,
- * memcmp). */
+ * memcmp); the mixer (lanes/mixer_lane.h) at W lanes, every lane its own mixer (4, 6 and 8
+ * rotors, both rules, lopsided layouts) and command (near hover, moderate, strongly saturating,
+ * NaN, infinite, zero), lanes that fit and lanes that take the prioritized rule's slow path in one
+ * group, against qs_mixer_allocate bit for bit (the speeds and the saturated flag). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -29,6 +32,7 @@
 #include "../../src/internal.h"
 #include "../../src/lanes/lane_sincos.h"
 #include "../../src/lanes/metrics_lane.h"
+#include "../../src/lanes/mixer_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
 #include "../../src/lanes/rigid_body_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
@@ -476,6 +480,144 @@ static int check_rigid_body_domain(long *checks)
     return failed;
 }
 
+/* A random mixer (qs_mixer_init): n rotors on a ring of random radius, each moved off its angle
+ * and its distance, directions alternating, the ring off the centre of mass by a little or
+ * (lopsided) by up to its radius, so that some thrust shares are far apart or negative and, with
+ * speed_min > 0, the thrust column may fit at no thrust (the rule's fallback). */
+static void random_mixer(unsigned long *rng, qs_mixer *m, int n, int rule, int lopsided)
+{
+    qs_rotor_layout l;
+    do {
+        const qs_real radius = draw(rng, QS_R(0.05), QS_R(0.4));
+        const qs_real off = lopsided ? radius : QS_R(0.02) * radius;
+        const qs_real jitter = lopsided ? QS_R(0.3) : QS_R(0.1);
+        const qs_real cx = draw(rng, -off, off), cy = draw(rng, -off, off);
+        const qs_real k_eta = draw(rng, QS_R(1e-8), QS_R(1e-5));
+        const qs_real speed_max = draw(rng, 500, 3000);
+        const qs_real speed_min = draw(rng, 0, 1) < QS_R(0.3) ? 0
+                                  : draw(rng, 0, QS_R(0.5)) * speed_max;
+        int i;
+        memset(&l, 0, sizeof l);
+        l.n_rotors = n;
+        for (i = 0; i < n; ++i) {
+            const qs_real angle = 2 * QS_PI * (qs_real)i / (qs_real)n + draw(rng, -jitter, jitter);
+            const qs_real r = radius * draw(rng, 1 - jitter, 1 + jitter);
+            l.position[i][0] = cx + r * qs_cos(angle);
+            l.position[i][1] = cy + r * qs_sin(angle);
+            l.position[i][2] = draw(rng, QS_R(-0.02), QS_R(0.02));
+            l.direction[i] = i % 2 ? -1 : 1;
+        }
+        if (qs_mixer_init(m, &l, k_eta, k_eta * draw(rng, QS_R(0.005), QS_R(0.05)), speed_min,
+                          speed_max, rule) == 0)
+            return;
+    } while (1);
+}
+
+/* A command for a mixer: kind 0 near hover (small moments), 1 moderate, 2 strongly saturating
+ * (thrust from below zero to beyond n f_max, moments of the whole range), 3 special values (NaN,
+ * zeros, -0, infinities). */
+static void random_command(unsigned long *rng, const qs_mixer *m, int kind, int pick,
+                           qs_real *thrust, qs_real moment[3])
+{
+    const qs_real n = (qs_real)m->n_rotors;
+    const qs_real f_max = m->k_eta * m->speed_max * m->speed_max;
+    const qs_real f_min = m->k_eta * m->speed_min * m->speed_min;
+    const qs_real arm = QS_FABS(m->allocation[1][0]) + QS_FABS(m->allocation[2][0]);
+    const qs_real yaw_arm = QS_FABS(m->allocation[3][0]);
+    qs_real rp, yw;
+    if (kind == 0) {
+        *thrust = n * (f_min + (f_max - f_min) * draw(rng, QS_R(0.4), QS_R(0.6)));
+        rp = QS_R(0.01) * *thrust * arm;
+        yw = QS_R(0.01) * *thrust * yaw_arm;
+    } else if (kind == 1) {
+        const qs_real span = (f_max - f_min) * n;
+        *thrust = n * draw(rng, f_min, f_max);
+        rp = QS_R(0.15) * span * arm;
+        yw = QS_R(0.3) * span * yaw_arm;
+    } else {
+        *thrust = n * f_max * draw(rng, QS_R(-0.2), QS_R(1.5));
+        rp = draw(rng, 0, 2) * n * f_max * arm;
+        yw = draw(rng, 0, 2) * n * f_max * yaw_arm;
+    }
+    moment[0] = draw(rng, -1, 1) * rp;
+    moment[1] = draw(rng, -1, 1) * rp;
+    moment[2] = draw(rng, -1, 1) * yw;
+    if (kind == 3) {
+        switch (pick % 8) {
+        case 0: *thrust = (qs_real)NAN; break;
+        case 1: moment[pick / 8 % 3] = (qs_real)NAN; break;
+        case 2: *thrust = 0; break;
+        case 3: *thrust = 0; moment[0] = moment[1] = moment[2] = 0; break;
+        case 4: *thrust = QS_R(-0.0); moment[0] = QS_R(-0.0); moment[1] = moment[2] = 0; break;
+        case 5: moment[0] = moment[1] = moment[2] = 0; break;
+        case 6: *thrust = (qs_real)INFINITY; break;
+        default: moment[pick / 8 % 3] = -(qs_real)INFINITY; break;
+        }
+    }
+    if (kind == 0 && pick % 17 == 0) {   /* at the limit exactly: a hover at speed_max */
+        *thrust = n * f_max;
+        moment[0] = moment[1] = moment[2] = 0;
+    }
+}
+
+/* The mixer (lanes/mixer_lane.h) at W lanes, every lane its own mixer (4, 6 and 8 rotors, both
+ * rules, lopsided layouts, speed_min zero or not) and command, kinds mixed within a group (some
+ * lanes fit, some take the prioritized rule's slow path), against qs_mixer_allocate lane by lane:
+ * all eight speeds and the saturated flag. */
+static int check_mixer(long *checks)
+{
+    unsigned long rng = 31;
+    int failed = 0, trial, k, i;
+    long saturated = 0, total = 0;
+    for (trial = 0; trial < 30000; ++trial) {
+        const int n = 4 + 2 * (trial % 3), rule = trial / 3 % 2;
+        qs_mixer mixers[QS_W];
+        qs_lane_mixer ml;
+        qs_real thrust[QS_W], moment[QS_W][3], speed[QS_W][8];
+        qs_lane tl, moment_l[3], speed_l[8];
+        qs_lane_mask sat;
+        int scalar_sat[QS_W];
+        for (k = 0; k < QS_W; ++k) {
+            /* whole groups near hover (all lanes on the fast path, as a rule), else kinds mixed */
+            const int kind = trial % 7 == 0 ? 0 : (trial * 5 + k * 3 + k / 2) % 4;
+            random_mixer(&rng, &mixers[k], n, rule, kind != 0 && (trial / 6 + k) % 3 == 0);
+            random_command(&rng, &mixers[k], kind, trial + k, &thrust[k], moment[k]);
+            qs_lane_mixer_put(&ml, k, &mixers[k]);
+            scalar_sat[k] = qs_mixer_allocate(&mixers[k], thrust[k], moment[k], speed[k]);
+            saturated += scalar_sat[k];
+            ++total;
+        }
+        tl = qs_lane_gather(thrust, sizeof thrust[0], QS_W, 0);
+        gather_rows(moment_l, moment[0], 3, 3);
+        for (i = 0; i < 8; ++i)
+            speed_l[i] = qs_lane_splat(-1);
+        sat = qs_lane_mixer_allocate(&ml, tl, moment_l, speed_l);
+        for (k = 0; k < QS_W; ++k) {
+            for (i = 0; i < 8; ++i) {
+                if (!same_bits(qs_lane_get(speed_l[i], k), speed[k][i])) {
+                    if (failed < 5)
+                        printf("FAIL W=%d lane %d trial %d: mixer speed %d: %.17g, scalar %.17g\n",
+                               QS_W, k, trial, i, (double)qs_lane_get(speed_l[i], k),
+                               (double)speed[k][i]);
+                    ++failed;
+                }
+                ++*checks;
+            }
+            if (qs_lane_mask_get(sat, k) != scalar_sat[k]) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d trial %d: mixer saturated %d, scalar %d\n", QS_W, k,
+                           trial, qs_lane_mask_get(sat, k), scalar_sat[k]);
+                ++failed;
+            }
+            ++*checks;
+        }
+    }
+    /* the draw covers both outcomes, each often */
+    failed += saturated < total / 5 || saturated > total - total / 5;
+    ++*checks;
+    return failed;
+}
+
 /* An error sample around a band of |step| (outside, inside, exactly zero, either sign) */
 static qs_real metrics_error(unsigned long *rng, qs_real abs_step, int step)
 {
@@ -695,5 +837,5 @@ int LANE_CHECK(long *checks)
     return failed + check_paper_plant(checks) + check_stepper_and_rk4(checks)
            + check_rigid_body(checks) + check_rigid_body_steps(checks)
            + check_rigid_body_domain(checks)
-           + check_metrics(checks);
+           + check_metrics(checks) + check_mixer(checks);
 }
