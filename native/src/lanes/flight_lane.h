@@ -54,6 +54,27 @@ static inline void qs_lane_measurement_put(qs_lane_measurement *d, int k, const 
 #endif
 }
 
+/* lane k of a measurement as the scalar struct */
+static inline void qs_lane_measurement_get(const qs_lane_measurement *m, int k, qs_measurement *out)
+{
+#if QS_W == 1
+    (void)k;
+    *out = *m;
+#else
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->position[i] = qs_lane_get(m->position[i], k);
+        out->velocity[i] = qs_lane_get(m->velocity[i], k);
+        out->euler[i] = qs_lane_get(m->euler[i], k);
+        out->euler_rate[i] = qs_lane_get(m->euler_rate[i], k);
+        out->body_rate[i] = qs_lane_get(m->body_rate[i], k);
+        out->specific_force[i] = qs_lane_get(m->specific_force[i], k);
+    }
+    for (i = 0; i < 9; ++i)
+        out->rotation[i] = qs_lane_get(m->rotation[i], k);
+#endif
+}
+
 static inline void qs_lane_setpoint_put(qs_lane_setpoint *d, int k, const qs_setpoint *s)
 {
 #if QS_W == 1

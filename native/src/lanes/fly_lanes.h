@@ -18,8 +18,11 @@
 #include "metrics_lane.h"
 #include "paper_laws_lane.h"
 #include "paper_plant_lane.h"
+#include "mixer_lane.h"
 #include "rigid_body_lane.h"
+#include "se3_lane.h"
 #include "sinusoids_lane.h"
+#include "sta_lane.h"
 
 #ifndef QS_LANES_ENTRY
 #error "QS_LANES_ENTRY names the kernel of this level (sim/lanes_<level>.c)"
@@ -196,37 +199,35 @@ static void plant_step(lane_plant *pl, qs_lane h, const qs_lane input[8], qs_lan
         pl->drift[k] = qs_lane_mask_get(within, k) ? QS_OK : QS_DOMAIN_ATTITUDE;
 }
 
-/* The paper's laws of a group over lanes (lanes/paper_laws_lane.h). */
+/* The controller of a group over lanes: the paper's laws on the paper's plant
+ * (lanes/paper_laws_lane.h), or SE(3) or the super-twisting controller and the mixer on the rigid
+ * body (lanes/se3_lane.h, sta_lane.h, mixer_lane.h). */
 typedef struct {
     qs_lane_law_params params;
     qs_lane_law_memory memory;
+    qs_lane_se3_params se3;
+    qs_lane_sta_params sta;
+    qs_lane sta_position[3], sta_attitude[3];   /* the super-twisting integrals v */
+    qs_lane_vehicle_model model;
+    qs_lane_mixer mixer;
     qs_lane_setpoint sp;
-    qs_lane input[4];   /* the paper plant's input of the last tick, lane by lane (the lanes that
-                           left the domain at it hold unread values) */
+    qs_lane input[4];    /* the command of the last tick in the paper's units (the paper plant's
+                            input; the metrics' and records' command), lane by lane (the lanes
+                            that left the domain at it hold unread values) */
+    qs_lane moment[3];   /* the rigid body: the body moment of the last tick */
+    qs_lane speed[8];    /* the rigid body: the rotor-speed commands of the last tick */
+    qs_lane_mask saturated;
 } lane_laws;
 
 /* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC on the paper's plant
- * (the group shares the law's form, qs_lanes_group_fits); other controllers, and the paper's laws
- * on the rigid body, tick per flight. */
+ * (the group shares the law's form, qs_lanes_group_fits), or SE(3) or the super-twisting
+ * controller on the rigid body (the group shares the mixer's rule and the switching function);
+ * PID, and the paper's laws on the rigid body, tick per flight. */
 static int laws_in_lanes(const qs_scenario *sc)
 {
-    return sc->plant_model == QS_PLANT_PAPER && (sc->controller.kind == QS_CONTROLLER_FTSMC
-                                                 || sc->controller.kind == QS_CONTROLLER_NTSMC);
-}
-
-static void put_setpoint(qs_lane_setpoint *d, int k, const qs_setpoint *s)
-{
-    int i;
-    for (i = 0; i < 3; ++i) {
-        qs_lane_set(&d->position[i], k, s->position[i]);
-        qs_lane_set(&d->velocity[i], k, s->velocity[i]);
-        qs_lane_set(&d->acceleration[i], k, s->acceleration[i]);
-        qs_lane_set(&d->jerk[i], k, s->jerk[i]);
-        qs_lane_set(&d->snap[i], k, s->snap[i]);
-    }
-    qs_lane_set(&d->yaw, k, s->yaw);
-    qs_lane_set(&d->yaw_rate, k, s->yaw_rate);
-    qs_lane_set(&d->yaw_acceleration, k, s->yaw_acceleration);
+    if (sc->plant_model == QS_PLANT_RIGID_BODY)
+        return sc->controller.kind == QS_CONTROLLER_SE3 || sc->controller.kind == QS_CONTROLLER_STA;
+    return sc->controller.kind == QS_CONTROLLER_FTSMC || sc->controller.kind == QS_CONTROLLER_NTSMC;
 }
 
 static void laws_init(lane_laws *laws, const lane_flight *f)
@@ -234,20 +235,95 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
     int k;
     memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
-        qs_lane_law_params_put(&laws->params, k, &f[k].sc->controller);
-        put_setpoint(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
+        const qs_controller_params *ctl = &f[k].sc->controller;
+        if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA) {
+            qs_lane_se3_params_put(&laws->se3, k, &ctl->se3);
+            qs_lane_sta_params_put(&laws->sta, k, &ctl->sta);
+            qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);
+            qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);
+        } else {
+            qs_lane_law_params_put(&laws->params, k, ctl);
+        }
+        qs_lane_setpoint_put(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
     }
 }
 
-static void put_measurement(qs_lane_measurement *d, int k, const qs_measurement *s)
+/* The rigid body's ideal measurement at every lane (qs_rigid_body_measure over lanes) and the
+ * paper 12-state it contains (qs_plant_paper_state: position, Euler angles, velocity, Euler
+ * rates), which the metrics, the records and the exits read. */
+static void rigid_measure(const qs_lane *x, qs_lane_measurement *m, qs_lane paper[12])
 {
     int i;
+    qs_lane_rigid_body_measure(x, m);
     for (i = 0; i < 3; ++i) {
-        qs_lane_set(&d->position[i], k, s->position[i]);
-        qs_lane_set(&d->velocity[i], k, s->velocity[i]);
-        qs_lane_set(&d->euler[i], k, s->euler[i]);
-        qs_lane_set(&d->euler_rate[i], k, s->euler_rate[i]);
-        qs_lane_set(&d->specific_force[i], k, s->specific_force[i]);
+        paper[QS_X + i] = m->position[i];
+        paper[QS_THETA + i] = m->euler[i];
+        paper[QS_X_DOT + i] = m->velocity[i];
+        paper[QS_THETA_DOT + i] = m->euler_rate[i];
+    }
+}
+
+/* One control tick of SE(3) or the super-twisting controller on the rigid body for the flights
+ * still flying (sim.c's qs_sim_control_tick_seen): what each flight sees (the ideal measurement,
+ * through qs_sim_sense per flight where there is noise or an accelerometer to read), the
+ * controller, the mixer and the command in the paper's units over lanes, then per flight the held
+ * command and diagnostics, the rotor speeds and their finiteness. */
+static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                        const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                        int n_rotors, qs_real t, qs_real dt, int want_diag)
+{
+    const qs_controller_params *ctl = &f[0].sc->controller;
+    const int sta = ctl->kind == QS_CONTROLLER_STA;
+    qs_lane_measurement m = *truth;
+    qs_lane_command command;
+    qs_lane_mask nonfinite;
+    qs_lane diag[12];
+    int i, k;
+    for (k = 0; k < count; ++k) {
+        qs_measurement ideal, noisy;
+        qs_real xk[QS_PLANT_MAX_STATE];
+        if (!active[k] || f[k].status != QS_OK
+            || (!ctl->wants_specific_force && !f[k].sensor.any))
+            continue;
+        state_of_lane(x, n_state, k, xk);
+        qs_lane_measurement_get(truth, k, &ideal);
+        qs_lane_measurement_put(&m, k, qs_sim_sense(f[k].sc, &f[k].sensor, t, xk, f[k].input,
+                                            &f[k].wind, &ideal, &noisy));
+    }
+    for (k = 0; k < count; ++k)   /* a set-point is constant */
+        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
+    if (sta)
+        qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
+                           laws->sta_attitude, &command, want_diag ? diag : NULL);
+    else
+        qs_lane_se3_update(&laws->se3, &laws->model, &m, &laws->sp, &command);
+    for (i = 0; i < 3; ++i)   /* qs_command_to_rotor_speeds of a body moment */
+        laws->moment[i] = command.torque[i];
+    laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
+                                             laws->speed);
+    laws->input[QS_U] = command.thrust;
+    qs_lane_euler_accel_from_moment(laws->model.inertia, m.euler, m.euler_rate, laws->moment,
+                                    &laws->input[QS_TAU_THETA]);
+    nonfinite = qs_lane_nonfinite(laws->speed, n_rotors) | qs_lane_nonfinite(laws->input, 4);
+    for (k = 0; k < count; ++k) {   /* SE(3) keeps no diagnostics: held.diag stays zero */
+        lane_flight *fk = &f[k];
+        if (!active[k] || fk->status != QS_OK)
+            continue;
+        if (sta && want_diag)
+            for (i = 0; i < 12; ++i)
+                fk->held.diag[i] = qs_lane_get(diag[i], k);
+        for (i = 0; i < n_rotors; ++i)
+            fk->input[i] = qs_lane_get(laws->speed[i], k);
+        for (i = 0; i < 3; ++i)
+            fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
+        for (i = 0; i < 4; ++i)
+            fk->held.input[i] = qs_lane_get(laws->input[i], k);
+        fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+        if (qs_lane_mask_get(nonfinite, k))
+            fk->status = QS_DOMAIN_NONFINITE;
+        fk->metrics.tracking.ticks += 1;
+        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
     }
 }
 
@@ -278,12 +354,12 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
         if (!active[k] || (!per_flight && !f[k].sensor.any))
             continue;
         state_of_lane(x, 12, k, xk);
-        put_measurement(&m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk, f[k].input,
+        qs_lane_measurement_put(&m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk, f[k].input,
                                               &f[k].wind, &truth, &noisy));
     }
     for (k = 0; k < count; ++k)   /* a set-point is constant */
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
-            put_setpoint(&laws->sp, k, &f[k].sp);
+            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
         qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, want_diag,
@@ -342,7 +418,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     lane_laws laws;
     const int lanes_law = laws_in_lanes(sc[0]);
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
-    qs_lane paper_lanes[12];        /* the rigid body's paper 12-state, for the metrics */
+    qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
+    qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
     qs_lane input[8], gamma[3][6], wind[3][3];
     int any_records = 0, moving_reference = 0, any_wind = 0, any_gust = 0, wind_changed = 1;
     qs_lane x[QS_PLANT_MAX_STATE];
@@ -390,10 +467,12 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         const int tick = step % substeps == 0;
         const int lane_tick = lanes_law && tick;
         /* what needs the flights one by one at this step: a record, a controller that ticks per
-         * flight, a reference to evaluate, the rigid body's paper 12-state, or an exit */
+         * flight, a reference to evaluate, or an exit */
         int per_flight = (any_records && step % record_every == 0) || (tick && !lanes_law)
-                         || (moving_reference && step > 0 && !lane_tick) || plant.rigid;
+                         || (moving_reference && step > 0 && !lane_tick);
         plant_status(&plant, x, status);
+        if (plant.rigid)
+            rigid_measure(x, &truth, paper_lanes);
         if (lane_tick) {   /* the statuses before the tick, then the tick over lanes */
             int want_diag = 0;
             for (k = 0; k < count; ++k) {
@@ -402,32 +481,51 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 if (step > 0 && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&f[k].sc->reference, t, &f[k].sp);
                 f[k].status = status[k];
-                want_diag |= qs_sim_records_until_tick(f[k].records, record_every, step,
-                                                       substeps);
+                if (any_records)
+                    want_diag |= qs_sim_records_until_tick(f[k].records, record_every, step,
+                                                           substeps);
             }
-            laws_tick(&laws, f, count, active, x, t, control_dt, want_diag);
+            if (plant.rigid)
+                moment_tick(&laws, f, count, active, x, &truth, plant.n_state, plant.n_input, t,
+                            control_dt, want_diag);
+            else
+                laws_tick(&laws, f, count, active, x, t, control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight; ++k)
             per_flight = active[k] && (lane_tick ? f[k].status : status[k]) != QS_OK;
         for (k = 0; k < count && per_flight; ++k) {
             lane_flight *fk = &f[k];
             qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
-            const qs_real *paper;
-            int j;
+            const qs_real *paper = xk;   /* the paper's plant: its state */
             if (!active[k])
                 continue;
             state_of_lane(x, plant.n_state, k, xk);
-            paper = qs_plant_paper_state(fk->sc, xk, paper_buffer);
+            if (plant.rigid) {   /* qs_plant_paper_state, from the lanes' measurement */
+                state_of_lane(paper_lanes, 12, k, paper_buffer);
+                paper = paper_buffer;
+            }
             if (!lane_tick) {
                 if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&fk->sc->reference, t, &fk->sp);
                 fk->status = status[k];
             }
             if (fk->status == QS_OK && tick && !lanes_law) {
-                fk->status = qs_sim_control_tick(
-                    fk->sc, &fk->memory, &fk->sensor, t, control_dt, xk, &fk->sp, &fk->wind,
-                    qs_sim_records_until_tick(fk->records, record_every, step, substeps),
-                    fk->input, &fk->held, NULL);
+                const int want_diag = qs_sim_records_until_tick(fk->records, record_every, step,
+                                                                substeps);
+                if (plant.rigid) {   /* qs_sim_control_tick from the lanes' measurement */
+                    qs_measurement ideal, noisy;
+                    const qs_measurement *seen;
+                    qs_lane_measurement_get(&truth, k, &ideal);
+                    seen = qs_sim_sense(fk->sc, &fk->sensor, t, xk, fk->input, &fk->wind,
+                                        &ideal, &noisy);
+                    fk->status = qs_sim_control_tick_seen(fk->sc, &fk->memory, t, control_dt,
+                                                          seen, &fk->sp, want_diag, fk->input,
+                                                          &fk->held, NULL);
+                } else {
+                    fk->status = qs_sim_control_tick(fk->sc, &fk->memory, &fk->sensor, t,
+                                                     control_dt, xk, &fk->sp, &fk->wind,
+                                                     want_diag, fk->input, &fk->held, NULL);
+                }
                 fk->metrics.tracking.ticks += 1;
                 fk->metrics.tracking.saturated_ticks += fk->held.saturated;
             }
@@ -444,16 +542,12 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 fk->summary->n_steps = step;
                 active[k] = 0;
                 --live;
-                continue;
             }
-            if (plant.rigid)
-                for (j = 0; j < 12; ++j)
-                    qs_lane_set(&paper_lanes[j], k, paper[j]);
         }
         if (lanes_law && moving_reference && !lane_tick)   /* between ticks, for the metrics */
             for (k = 0; k < count; ++k)
                 if (active[k])
-                    put_setpoint(&laws.sp, k, &f[k].sp);
+                    qs_lane_setpoint_put(&laws.sp, k, &f[k].sp);
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
 #if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
@@ -480,7 +574,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             break;
         if (tick)   /* the commands held until the next tick */
             for (i = 0; i < plant.n_input; ++i)
-                input[i] = lanes_law ? laws.input[i]
+                input[i] = lanes_law ? (plant.rigid ? laws.speed[i] : laws.input[i])
                                      : qs_lane_gather(&f[0].input[i], sizeof f[0], count, 0);
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
         if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */

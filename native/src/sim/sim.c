@@ -224,9 +224,19 @@ const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sen
                                      const qs_wind_state *wind, qs_measurement *truth,
                                      qs_measurement *noisy)
 {
+    qs_plant_measure(sc, x, qs_controller_reads_rotation(sc->controller.kind), truth);
+    return qs_sim_sense(sc, sensor, t, x, plant_input, wind, truth, noisy);
+}
+
+/* The same from the plant's ideal measurement truth at x (qs_plant_measure's, which the lane
+ * kernels compute over lanes): the accelerometer's reading into truth when the controller wants
+ * it, then the sensor model when it has noise. Returns truth or noisy. */
+const qs_measurement *qs_sim_sense(const qs_scenario *sc, qs_sensor_state *sensor, qs_real t,
+                                   const qs_real *x, const qs_real plant_input[8],
+                                   const qs_wind_state *wind, qs_measurement *truth,
+                                   qs_measurement *noisy)
+{
     const qs_controller_params *ctl = &sc->controller;
-    const int with_rotation = qs_controller_reads_rotation(ctl->kind);
-    qs_plant_measure(sc, x, with_rotation, truth);
     if (ctl->wants_specific_force) {
         qs_real gamma[6], w_now[3];
         qs_sinusoids_eval(&sc->disturbance, t, 0, gamma);
@@ -235,7 +245,8 @@ const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sen
     }
     if (!sensor->any)
         return truth;
-    qs_sensor_measure(sensor, &sc->noise, sc->plant_model, with_rotation, truth, noisy);
+    qs_sensor_measure(sensor, &sc->noise, sc->plant_model,
+                      qs_controller_reads_rotation(ctl->kind), truth, noisy);
     return noisy;
 }
 
@@ -246,11 +257,21 @@ int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
                         const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
                         qs_real plant_input[8], qs_held_command *held, qs_tick_record *tick)
 {
-    const qs_controller_params *ctl = &sc->controller;
-    const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
     qs_measurement truth, noisy;
     const qs_measurement *seen = qs_sim_measure(sc, sensor, t, x, plant_input, wind, &truth,
                                                 &noisy);
+    return qs_sim_control_tick_seen(sc, memory, t, dt, seen, sp, want_diag, plant_input, held,
+                                    tick);
+}
+
+/* The same tick from what the controller sees (qs_sim_measure's or qs_sim_sense's). */
+int qs_sim_control_tick_seen(const qs_scenario *sc, qs_controller_memory *memory, qs_real t,
+                             qs_real dt, const qs_measurement *seen, const qs_setpoint *sp,
+                             int want_diag, qs_real plant_input[8], qs_held_command *held,
+                             qs_tick_record *tick)
+{
+    const qs_controller_params *ctl = &sc->controller;
+    const int rigid = sc->plant_model == QS_PLANT_RIGID_BODY;
     qs_command command = {QS_COMMAND_EULER, 0, {0, 0, 0}};
     int status;
 

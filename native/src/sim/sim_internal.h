@@ -134,9 +134,17 @@ const qs_measurement *qs_sim_measure(const qs_scenario *sc, qs_sensor_state *sen
                                      const qs_real *x, const qs_real plant_input[8],
                                      const qs_wind_state *wind, qs_measurement *truth,
                                      qs_measurement *noisy);
+const qs_measurement *qs_sim_sense(const qs_scenario *sc, qs_sensor_state *sensor, qs_real t,
+                                   const qs_real *x, const qs_real plant_input[8],
+                                   const qs_wind_state *wind, qs_measurement *truth,
+                                   qs_measurement *noisy);
 int qs_sim_control_tick(const qs_scenario *sc, qs_controller_memory *memory,
                         qs_sensor_state *sensor, qs_real t, qs_real dt, const qs_real *x,
                         const qs_setpoint *sp, const qs_wind_state *wind, int want_diag,
                         qs_real plant_input[8], qs_held_command *held, qs_tick_record *tick);
+int qs_sim_control_tick_seen(const qs_scenario *sc, qs_controller_memory *memory, qs_real t,
+                             qs_real dt, const qs_measurement *seen, const qs_setpoint *sp,
+                             int want_diag, qs_real plant_input[8], qs_held_command *held,
+                             qs_tick_record *tick);
 
 #endif /* QUADSMC_SIM_INTERNAL_H */

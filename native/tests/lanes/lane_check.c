@@ -31,7 +31,8 @@
  * lane alone, bit for bit; the mixer (lanes/mixer_lane.h) at W lanes, every lane its own mixer (4, 6 and 8
  * rotors, both rules, lopsided layouts) and command (near hover, moderate, strongly saturating,
  * NaN, infinite, zero), lanes that fit and lanes that take the prioritized rule's slow path in one
- * group, against qs_mixer_allocate bit for bit (the speeds and the saturated flag). */
+ * group, against qs_mixer_allocate bit for bit (the speeds and the saturated flag); the
+ * super-twisting controller (lanes/sta_lane.h) over 40 ticks against qs_sta_update. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -45,6 +46,7 @@
 #include "../../src/lanes/rigid_body_lane.h"
 #include "../../src/lanes/se3_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
+#include "../../src/lanes/sta_lane.h"
 #include "../../src/sim/sim_internal.h"
 
 static int same_bits(qs_real a, qs_real b)
@@ -1073,6 +1075,86 @@ static int check_se3(long *checks)
     return failed;
 }
 
+
+/* The super-twisting controller (lanes/sta_lane.h) over 40 ticks, every lane its own state, gains
+ * (sgn, sat or tanh, the group's kind), model and set-point, against qs_sta_update lane by lane:
+ * the command, the integrals v and the diagnostics, bit for bit (s = 0 exactly at the first tick
+ * in some lanes: the sgn and the square root at zero). */
+static int check_sta(long *checks)
+{
+    unsigned long rng = 4242;
+    int failed = 0, trial, k, i, tick;
+    for (trial = 0; trial < 3000; ++trial) {
+        const int kind = trial % 3;   /* QS_SWITCH_SGN, SAT, TANH */
+        qs_rigid_body_params v;
+        qs_real x[QS_RB_MAX_STATE], vp[QS_W][3], va[QS_W][3], diag[12];
+        qs_measurement ms[QS_W];
+        qs_setpoint sp[QS_W];
+        qs_sta_params gains[QS_W];
+        qs_vehicle_model model[QS_W];
+        qs_command cs;
+        qs_lane_measurement ml;
+        qs_lane_setpoint spl;
+        qs_lane_sta_params gl;
+        qs_lane_vehicle_model modell;
+        qs_lane_command cl;
+        qs_lane vpl[3], val[3], diagl[12];
+        const qs_real dt = QS_R(0.002);
+        memset(&v, 0, sizeof v);
+        memset(&ml, 0, sizeof ml);
+        memset(&spl, 0, sizeof spl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_sta_loop *loops[2] = {&gains[k].position, &gains[k].attitude};
+            random_attitude_state(&rng, (trial + k) % 5, x);
+            memset(&ms[k], 0, sizeof ms[k]);
+            qs_rigid_body_measure(&v, x, &ms[k]);
+            for (i = 0; i < 2; ++i) {
+                loops[i]->k1 = draw(&rng, 1, 30);
+                loops[i]->k2 = draw(&rng, 1, 50);
+                loops[i]->lambda = draw(&rng, QS_R(0.5), 10);
+                loops[i]->switching.kind = kind;
+                loops[i]->switching.width = draw(&rng, QS_R(0.01), 1);
+            }
+            model[k].mass = draw(&rng, QS_R(0.02), 2);
+            model[k].g = draw(&rng, QS_R(9.7), QS_R(9.9));
+            random_inertia(&rng, (trial + k) % 2, model[k].inertia);
+            memset(&sp[k], 0, sizeof sp[k]);
+            for (i = 0; i < 3; ++i) {
+                /* lanes 0 and 1 of every 4th trial start on the surface: s_p = 0 */
+                const int on_surface = trial % 4 == 0 && k < 2;
+                sp[k].position[i] = on_surface ? ms[k].position[i] : draw(&rng, -3, 3);
+                sp[k].velocity[i] = on_surface ? ms[k].velocity[i] : draw(&rng, -2, 2);
+                sp[k].acceleration[i] = draw(&rng, -5, 5);
+                vp[k][i] = draw(&rng, -1, 1);
+                va[k][i] = draw(&rng, -1, 1);
+            }
+            sp[k].yaw = draw(&rng, -4, 4);
+            sp[k].yaw_rate = draw(&rng, -2, 2);
+            qs_lane_measurement_put(&ml, k, &ms[k]);
+            qs_lane_setpoint_put(&spl, k, &sp[k]);
+            qs_lane_sta_params_put(&gl, k, &gains[k]);
+            qs_lane_vehicle_model_put(&modell, k, &model[k]);
+        }
+        gather_rows(vpl, vp[0], 3, 3);
+        gather_rows(val, va[0], 3, 3);
+        for (tick = 0; tick < 40; ++tick) {
+            qs_lane_sta_update(&gl, &modell, dt, &ml, &spl, vpl, val, &cl, diagl);
+            for (k = 0; k < QS_W; ++k) {
+                qs_sta_update(&gains[k], &model[k], dt, &ms[k], &sp[k], vp[k], va[k], &cs, diag);
+                failed += compare_lane_k(&cl.thrust, &cs.thrust, 1, k, "sta thrust", trial,
+                                         failed, checks);
+                failed += compare_lane_k(cl.torque, cs.torque, 3, k, "sta torque", trial, failed,
+                                         checks);
+                failed += compare_lane_k(vpl, vp[k], 3, k, "sta v_position", trial, failed,
+                                         checks);
+                failed += compare_lane_k(val, va[k], 3, k, "sta v_attitude", trial, failed,
+                                         checks);
+                failed += compare_lane_k(diagl, diag, 12, k, "sta diag", trial, failed, checks);
+            }
+        }
+    }
+    return failed;
+}
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -1154,5 +1236,5 @@ int LANE_CHECK(long *checks)
            + check_rigid_body(checks) + check_rigid_body_steps(checks)
            + check_rigid_body_domain(checks)
            + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks)
-           + check_mixer(checks);
+           + check_mixer(checks) + check_sta(checks);
 }
