@@ -225,9 +225,11 @@ typedef struct {
  * PID, and the paper's laws on the rigid body, tick per flight. */
 static int laws_in_lanes(const qs_scenario *sc)
 {
-    if (sc->plant_model == QS_PLANT_RIGID_BODY)
-        return sc->controller.kind == QS_CONTROLLER_SE3 || sc->controller.kind == QS_CONTROLLER_STA;
-    return sc->controller.kind == QS_CONTROLLER_FTSMC || sc->controller.kind == QS_CONTROLLER_NTSMC;
+    const int kind = sc->controller.kind;
+    if (sc->plant_model == QS_PLANT_RIGID_BODY && (kind == QS_CONTROLLER_SE3
+                                                   || kind == QS_CONTROLLER_STA))
+        return 1;
+    return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC;
 }
 
 static void laws_init(lane_laws *laws, const lane_flight *f)
@@ -239,10 +241,12 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
         if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA) {
             qs_lane_se3_params_put(&laws->se3, k, &ctl->se3);
             qs_lane_sta_params_put(&laws->sta, k, &ctl->sta);
-            qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);
-            qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);
         } else {
             qs_lane_law_params_put(&laws->params, k, ctl);
+        }
+        if (f[k].sc->plant_model == QS_PLANT_RIGID_BODY) {   /* the body moment and the mixer */
+            qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);
+            qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);
         }
         qs_lane_setpoint_put(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
     }
@@ -263,6 +267,53 @@ static void rigid_measure(const qs_lane *x, qs_lane_measurement *m, qs_lane pape
     }
 }
 
+/* What the flights still flying see at a tick (sim.c's qs_sim_measure): the ideal measurement,
+ * which is the paper plant's state (truth NULL) or the rigid body's qs_lane_rigid_body_measure
+ * (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
+ * qs_sim_sense on the flight's own state. */
+static void tick_measurement(lane_flight *f, int count, const int active[QS_W], const qs_lane *x,
+                             int n_state, const qs_lane_measurement *truth, qs_real t,
+                             qs_lane_measurement *m)
+{
+    const int per_flight = f[0].sc->controller.wants_specific_force;
+    int i, k;
+    if (truth) {
+        *m = *truth;
+    } else {
+        for (i = 0; i < 3; ++i) {
+            m->position[i] = x[QS_X + i];
+            m->euler[i] = x[QS_THETA + i];
+            m->velocity[i] = x[QS_X_DOT + i];
+            m->euler_rate[i] = x[QS_THETA_DOT + i];
+            m->specific_force[i] = qs_lane_splat(0);
+        }
+    }
+    for (k = 0; k < count; ++k) {
+        qs_measurement ideal, noisy;
+        qs_real xk[QS_PLANT_MAX_STATE];
+        if (!active[k] || f[k].status != QS_OK || (!per_flight && !f[k].sensor.any))
+            continue;
+        state_of_lane(x, n_state, k, xk);
+        if (truth) {
+            qs_lane_measurement_get(truth, k, &ideal);
+            qs_lane_measurement_put(m, k, qs_sim_sense(f[k].sc, &f[k].sensor, t, xk, f[k].input,
+                                                       &f[k].wind, &ideal, &noisy));
+        } else {
+            qs_lane_measurement_put(m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk,
+                                                         f[k].input, &f[k].wind, &ideal, &noisy));
+        }
+    }
+}
+
+/* The set-points of a tick into the controller's lanes (a set-point's were put once). */
+static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
+                           const int active[QS_W])
+{
+    int k;
+    for (k = 0; k < count; ++k)
+        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
+}
 /* One control tick of SE(3) or the super-twisting controller on the rigid body for the flights
  * still flying (sim.c's qs_sim_control_tick_seen): what each flight sees (the ideal measurement,
  * through qs_sim_sense per flight where there is noise or an accelerometer to read), the
@@ -274,25 +325,13 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     const int sta = ctl->kind == QS_CONTROLLER_STA;
-    qs_lane_measurement m = *truth;
+    qs_lane_measurement m;
     qs_lane_command command;
     qs_lane_mask nonfinite;
     qs_lane diag[12];
     int i, k;
-    for (k = 0; k < count; ++k) {
-        qs_measurement ideal, noisy;
-        qs_real xk[QS_PLANT_MAX_STATE];
-        if (!active[k] || f[k].status != QS_OK
-            || (!ctl->wants_specific_force && !f[k].sensor.any))
-            continue;
-        state_of_lane(x, n_state, k, xk);
-        qs_lane_measurement_get(truth, k, &ideal);
-        qs_lane_measurement_put(&m, k, qs_sim_sense(f[k].sc, &f[k].sensor, t, xk, f[k].input,
-                                            &f[k].wind, &ideal, &noisy));
-    }
-    for (k = 0; k < count; ++k)   /* a set-point is constant */
-        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
-            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
+    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_setpoints(laws, f, count, active);
     if (sta)
         qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
                            laws->sta_attitude, &command, want_diag ? diag : NULL);
@@ -327,39 +366,23 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
     }
 }
 
-/* One control tick of the flights still flying (sim.c's qs_sim_control_tick for the paper's
- * laws on the paper's plant): the measurement (through qs_sim_measure per flight where there is
- * noise or an accelerometer to read), the domain check of qs_controller_update_split, the law
- * over lanes, then per flight the command into the plant input and its finiteness. */
+/* One control tick of the paper's laws for the flights still flying (sim.c's
+ * qs_sim_control_tick_seen): what each flight sees (tick_measurement), the domain check of
+ * qs_controller_update_split, the law over lanes and, on the rigid body, the body moment of its
+ * Euler-angle accelerations and the mixer over lanes (qs_command_to_rotor_speeds); then per flight
+ * the held command and diagnostics, the plant input and its finiteness. */
 static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
-                      const qs_lane x[12], qs_real t, qs_real dt, int want_diag)
+                      const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                      int n_rotors, qs_real t, qs_real dt, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
-    const int per_flight = ctl->wants_specific_force;
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
     qs_lane_mask tilt, nonfinite;
-    int status[QS_W], i, k;
-    for (i = 0; i < 3; ++i) {
-        m.position[i] = x[QS_X + i];
-        m.euler[i] = x[QS_THETA + i];
-        m.velocity[i] = x[QS_X_DOT + i];
-        m.euler_rate[i] = x[QS_THETA_DOT + i];
-        m.specific_force[i] = qs_lane_splat(0);
-    }
-    for (k = 0; k < count; ++k) {
-        qs_measurement truth, noisy;
-        qs_real xk[12];
-        if (!active[k] || (!per_flight && !f[k].sensor.any))
-            continue;
-        state_of_lane(x, 12, k, xk);
-        qs_lane_measurement_put(&m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk, f[k].input,
-                                              &f[k].wind, &truth, &noisy));
-    }
-    for (k = 0; k < count; ++k)   /* a set-point is constant */
-        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
-            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
+    int status[QS_W], k;
+    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_setpoints(laws, f, count, active);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
         qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, want_diag,
@@ -372,6 +395,13 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     laws->input[QS_TAU_PHI] = command.torque[1];
     laws->input[QS_TAU_PSI] = command.torque[2];
     nonfinite = qs_lane_nonfinite(laws->input, 4);   /* sim.c's input check */
+    if (truth) {   /* the rigid body: the moment, the mixer, and the rotor speeds' check first */
+        qs_lane_moment_from_euler_accel(laws->model.inertia, m.euler, m.euler_rate,
+                                        command.torque, laws->moment);
+        laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
+                                                 laws->speed);
+        nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
+    }
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         int j;
@@ -386,11 +416,18 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
             fk->status = status[k];
         }
         if (fk->status == QS_OK) {
-            fk->input[QS_U] = fk->held.input[QS_U] = qs_lane_get(command.thrust, k);
-            fk->input[QS_TAU_THETA] = fk->held.input[QS_TAU_THETA]
-                = qs_lane_get(command.torque[0], k);
-            fk->input[QS_TAU_PHI] = fk->held.input[QS_TAU_PHI] = qs_lane_get(command.torque[1], k);
-            fk->input[QS_TAU_PSI] = fk->held.input[QS_TAU_PSI] = qs_lane_get(command.torque[2], k);
+            for (j = 0; j < 4; ++j)
+                fk->held.input[j] = qs_lane_get(laws->input[j], k);
+            if (truth) {
+                for (j = 0; j < n_rotors; ++j)
+                    fk->input[j] = qs_lane_get(laws->speed[j], k);
+                for (j = 0; j < 3; ++j)
+                    fk->held.moment[j] = qs_lane_get(laws->moment[j], k);
+                fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+            } else {
+                for (j = 0; j < 4; ++j)
+                    fk->input[j] = fk->held.input[j];
+            }
             if (qs_lane_mask_get(nonfinite, k))
                 fk->status = QS_DOMAIN_NONFINITE;
         }
@@ -417,6 +454,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     lane_plant plant;
     lane_laws laws;
     const int lanes_law = laws_in_lanes(sc[0]);
+    const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
+                           || sc[0]->controller.kind == QS_CONTROLLER_STA;
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
@@ -485,11 +524,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                     want_diag |= qs_sim_records_until_tick(f[k].records, record_every, step,
                                                            substeps);
             }
-            if (plant.rigid)
-                moment_tick(&laws, f, count, active, x, &truth, plant.n_state, plant.n_input, t,
+            const qs_lane_measurement *seen = plant.rigid ? &truth : NULL;
+            if (moment_law)
+                moment_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
                             control_dt, want_diag);
             else
-                laws_tick(&laws, f, count, active, x, t, control_dt, want_diag);
+                laws_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
+                          control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight; ++k)
             per_flight = active[k] && (lane_tick ? f[k].status : status[k]) != QS_OK;

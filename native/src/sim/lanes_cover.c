@@ -11,16 +11,14 @@ int qs_lanes_cover(const qs_scenario *sc)
 }
 
 /* The same controller (of the same form for the paper's laws: the options the lanes keep as
- * branches; for SE(3) and the super-twisting controller, whose mixer runs over lanes, the same
- * mixer rule, and for the latter the same switching functions), the same plant model (and on the rigid body the same rotor count: one state size and
- * one loop over the rotors for the group), the same steps of the same size. */
+ * branches; for the super-twisting controller the same switching functions), the same plant model
+ * (and on the rigid body the same rotor count and mixer rule: one state size, one loop over the
+ * rotors and one mixer rule for the group), the same steps of the same size. */
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
 {
     const qs_controller_params *a = &first->controller, *b = &other->controller;
     if (a->kind != b->kind || ((a->kind == QS_CONTROLLER_FTSMC || a->kind == QS_CONTROLLER_NTSMC)
                                && !qs_lane_laws_same_form(a, b))
-        || ((a->kind == QS_CONTROLLER_SE3 || a->kind == QS_CONTROLLER_STA)
-            && a->mixer.saturation != b->mixer.saturation)
         || (a->kind == QS_CONTROLLER_STA
             && (!qs_lane_switch_same(&a->sta.position.switching, &b->sta.position.switching)
                 || !qs_lane_switch_same(&a->sta.attitude.switching,
@@ -28,7 +26,8 @@ int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
         return 0;
     return first->plant_model == other->plant_model
            && (first->plant_model != QS_PLANT_RIGID_BODY
-               || first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors)
+               || (first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors
+                   && a->mixer.saturation == b->mixer.saturation))
            && first->sim.substeps == other->sim.substeps
            && first->sim.control_rate_hz == other->sim.control_rate_hz
            && qs_sim_control_ticks(&first->sim) == qs_sim_control_ticks(&other->sim);
