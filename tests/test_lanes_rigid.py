@@ -1,6 +1,6 @@
 """Rigid-body flights in the lane kernels (issue 10, docs/lanes.md): a batch mixing vehicles (the
 Crazyflie, the Hummingbird, a hexacopter), aerodynamics on and off, every controller, wind,
-sensor noise and flights that leave the domain at different steps (quaternion drift, rotor
+sensor noise, both mixer rules, the forms of the laws and flights that leave the domain at different steps (quaternion drift, rotor
 limits, non-finite commands) flies every flight in lanes at every ISA level this processor has, on one and two
 threads, and gives the summaries and records of qs_simulate flying each flight alone, byte for
 byte (groups of W, tails of fewer, neighbours of other shapes)."""
@@ -23,7 +23,12 @@ VARIANTS = [{}, {"vehicle.aero": False}, {"noise.position_std": (0.01, 0.01, 0.0
             {"initial.x_dot": 99.9},
             {"sim.control_rate_hz": 50.0, "wind.turbulence.update_hz": 25.0,
              "initial.psi_dot": 80.0},                               # the quaternion drifts
-            HEXA]
+            HEXA,
+            # the other forms the lanes keep as the group's: the mixer's clip, STA's boundary
+            # layers, the FTSMC's measured acceleration (the accelerometer per flight), NTSMC's tanh
+            {"mixer.saturation": "clip", "sta.switching_position": "sat",
+             "sta.switching_attitude": "tanh", "ftsmc.acceleration": "measured",
+             "ntsmc.switching_x": "tanh", "initial.theta": 0.6}]
 FLIGHTS = [("crazyflie-circle", "se3"), ("hummingbird-figure8-wind", "pid"),
            ("crazyflie-hover-wind", "sta"), ("hummingbird-circle", "ftsmc"),
            ("crazyflie-figure8", "ntsmc")]
