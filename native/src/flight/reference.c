@@ -4,6 +4,7 @@
  * exact derivatives up to snap (yaw up to its acceleration). The phases of the sinusoids are wrapped
  * in whole turns (internal.h) so that a float build keeps its accuracy on long flights. */
 #include "flight_internal.h"
+#include "../lanes/reference_lane.h"
 
 #define QS_PIECEWISE_MAX_DEGREE 15
 
@@ -24,77 +25,13 @@ static void fill_nan(qs_setpoint *out)
     out->yaw = out->yaw_rate = out->yaw_acceleration = nan;
 }
 
-/* One axis of a sinusoid p = offset + amplitude sin(phase) (or cos when use_cos), phase advancing at
- * omega rad/s: the derivatives cycle sin -> cos -> -sin -> -cos with a factor omega each. */
-static void sinusoid_axis(qs_setpoint *out, int axis, qs_real offset, qs_real amplitude,
-                          qs_real omega, qs_real phase, int use_cos)
-{
-    qs_real s, c;
-    const qs_real a1 = amplitude * omega, a2 = a1 * omega, a3 = a2 * omega, a4 = a3 * omega;
-    qs_sincos(phase, &s, &c);
-    if (use_cos) {   /* offset + A cos(phase) */
-        out->position[axis] = offset + amplitude * c;
-        out->velocity[axis] = -a1 * s;
-        out->acceleration[axis] = -a2 * c;
-        out->jerk[axis] = a3 * s;
-        out->snap[axis] = a4 * c;
-    } else {         /* offset + A sin(phase) */
-        out->position[axis] = offset + amplitude * s;
-        out->velocity[axis] = a1 * c;
-        out->acceleration[axis] = -a2 * s;
-        out->jerk[axis] = -a3 * c;
-        out->snap[axis] = a4 * s;
-    }
-}
-
-/* RotorPy ThreeDCircularTraj: x = cx + rx cos(2 pi fx t), y = cy + ry sin(2 pi fy t),
- * z = cz + rz sin(2 pi fz t); an axis with no radius or no frequency stands at its t = 0 value. */
-static void eval_circle(const qs_reference *r, qs_real t_whole, qs_real t_fraction, qs_setpoint *out)
-{
-    int i;
-    for (i = 0; i < 3; ++i) {
-        const qs_real f = r->frequency[i];
-        if (r->radius[i] == 0 || f == 0)
-            out->position[i] = r->center[i] + (i == 0 ? r->radius[i] : 0);
-        else
-            sinusoid_axis(out, i, r->center[i], r->radius[i], 2 * QS_PI * f,
-                          qs_phase_hz(f, t_whole, t_fraction), i == 0);
-    }
-    out->yaw = r->yaw;
-}
-
-/* RotorPy TwoDLissajous: x = x_offset + A sin(a t + delta), y = y_offset + B sin(b t), z = height. */
-static void eval_lissajous(const qs_reference *r, qs_real t_whole, qs_real t_fraction,
-                           qs_setpoint *out)
-{
-    if (r->A == 0 || r->a == 0)
-        out->position[0] = r->x_offset + r->A * QS_SIN(r->delta);
-    else
-        sinusoid_axis(out, 0, r->x_offset, r->A, r->a,
-                      qs_phase_rad(r->a, t_whole, t_fraction) + r->delta, 0);
-    if (r->B == 0 || r->b == 0)
-        out->position[1] = r->y_offset;
-    else
-        sinusoid_axis(out, 1, r->y_offset, r->B, r->b, qs_phase_rad(r->b, t_whole, t_fraction), 0);
-    out->position[2] = r->height;
-    out->yaw = r->yaw;
-}
-
-/* Sinusoids: p_i = center_i + amplitude_i sin(omega_i t + phase_i); an axis with no amplitude or
- * no rate stands at its t = 0 value. */
-static void eval_sinusoids(const qs_reference *r, qs_real t_whole, qs_real t_fraction,
-                           qs_setpoint *out)
-{
-    int i;
-    for (i = 0; i < 3; ++i) {
-        if (r->amplitude[i] == 0 || r->omega[i] == 0)
-            out->position[i] = r->center[i] + r->amplitude[i] * QS_SIN(r->phase[i]);
-        else
-            sinusoid_axis(out, i, r->center[i], r->amplitude[i], r->omega[i],
-                          qs_phase_rad(r->omega[i], t_whole, t_fraction) + r->phase[i], 0);
-    }
-    out->yaw = r->yaw;
-}
+/* The set-point, the circle, the Lissajous and the sinusoids (RotorPy ThreeDCircularTraj:
+ * x = cx + rx cos(2 pi fx t), y = cy + ry sin(2 pi fy t), z = cz + rz sin(2 pi fz t); RotorPy
+ * TwoDLissajous: x = x_offset + A sin(a t + delta), y = y_offset + B sin(b t), z = height;
+ * sinusoids: p_i = center_i + amplitude_i sin(omega_i t + phase_i); an axis with no radius,
+ * amplitude or frequency stands at its t = 0 value; the derivatives of a sinusoid cycle
+ * sin -> cos -> -sin -> -cos with a factor omega each) are written once over the lane type
+ * (lanes/reference_lane.h) and run here at one lane. */
 
 /* p(tau) = sum_k c_k tau^k and its first four derivatives by Horner's scheme carried to the
  * derivatives: d_j accumulates p^(j)(tau) / j!. */
@@ -215,30 +152,15 @@ static void eval_piecewise(const qs_reference *r, qs_real t_whole, qs_real t_fra
 void qs_reference_eval_split(const qs_reference *reference, qs_real t_whole, qs_real t_fraction,
                              qs_setpoint *out)
 {
-    clear_setpoint(out);
-    switch (reference->kind) {
-    case QS_REFERENCE_SETPOINT:
-        out->position[0] = reference->position[0];
-        out->position[1] = reference->position[1];
-        out->position[2] = reference->position[2];
-        out->yaw = reference->yaw;
-        break;
-    case QS_REFERENCE_CIRCLE:
-        eval_circle(reference, t_whole, t_fraction, out);
-        break;
-    case QS_REFERENCE_LISSAJOUS:
-        eval_lissajous(reference, t_whole, t_fraction, out);
-        break;
-    case QS_REFERENCE_PIECEWISE:
-        eval_piecewise(reference, t_whole, t_fraction, out);
-        break;
-    case QS_REFERENCE_SINUSOIDS:
-        eval_sinusoids(reference, t_whole, t_fraction, out);
-        break;
-    default:
-        fill_nan(out);
-        break;
+    if (qs_lane_reference_covers(reference->kind)) {   /* lanes/reference_lane.h at one lane */
+        qs_lane_reference_eval_split(reference, t_whole, t_fraction, out);
+        return;
     }
+    clear_setpoint(out);
+    if (reference->kind == QS_REFERENCE_PIECEWISE)
+        eval_piecewise(reference, t_whole, t_fraction, out);
+    else
+        fill_nan(out);
 }
 
 void qs_reference_eval(const qs_reference *reference, qs_real t, qs_setpoint *out)
