@@ -32,7 +32,12 @@
  * rotors, both rules, lopsided layouts) and command (near hover, moderate, strongly saturating,
  * NaN, infinite, zero), lanes that fit and lanes that take the prioritized rule's slow path in one
  * group, against qs_mixer_allocate bit for bit (the speeds and the saturated flag); the
- * super-twisting controller (lanes/sta_lane.h) over 40 ticks against qs_sta_update. */
+ * super-twisting controller (lanes/sta_lane.h) over 40 ticks against qs_sta_update; the periodic
+ * references (lanes/reference_lane.h: set-point, circle, Lissajous, sinusoids), every lane its own
+ * parameters (axes that stand and axes that move in one group, negative frequencies, phases up to
+ * 1e6 rad), at times from 0 to 1e5 s with fractions, against qs_reference_eval_split lane by
+ * lane, every field of the setpoint bit for bit, with qs_lane_floor against qs_floor on special
+ * values and the phase reductions against internal.h's. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -43,6 +48,7 @@
 #include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/mixer_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/reference_lane.h"
 #include "../../src/lanes/rigid_body_lane.h"
 #include "../../src/lanes/se3_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
@@ -1155,6 +1161,175 @@ static int check_sta(long *checks)
     }
     return failed;
 }
+/* A parameter of the periodic references: 0, -0 or a random value, so that axes that stand and
+ * axes that move share a group. */
+static qs_real reference_param(unsigned long *rng, qs_real lo, qs_real hi)
+{
+    const qs_real u = draw(rng, 0, 1);
+    if (u < QS_R(0.2))
+        return 0;
+    if (u < QS_R(0.25))
+        return QS_R(-0.0);
+    return draw(rng, lo, hi);
+}
+
+static void random_reference(unsigned long *rng, int kind, qs_reference *r)
+{
+    int i;
+    memset(r, 0, sizeof *r);
+    r->kind = kind;
+    for (i = 0; i < 3; ++i) {
+        r->position[i] = draw(rng, -10, 10);
+        r->center[i] = reference_param(rng, -5, 5);
+        r->radius[i] = reference_param(rng, -4, 4);
+        r->frequency[i] = reference_param(rng, -3, 3);        /* Hz, negative too */
+        r->amplitude[i] = reference_param(rng, -3, 3);
+        r->omega[i] = reference_param(rng, -20, 20);          /* rad/s */
+        r->phase[i] = draw(rng, 0, 1) < QS_R(0.3) ? draw(rng, -1e6, 1e6) : draw(rng, -7, 7);
+    }
+    r->yaw = draw(rng, -4, 4);
+    r->A = reference_param(rng, -3, 3);
+    r->B = reference_param(rng, -3, 3);
+    r->a = reference_param(rng, -15, 15);
+    r->b = reference_param(rng, -15, 15);
+    r->delta = draw(rng, 0, 1) < QS_R(0.3) ? draw(rng, -1e6, 1e6) : draw(rng, -7, 7);
+    r->x_offset = reference_param(rng, -2, 2);
+    r->y_offset = reference_param(rng, -2, 2);
+    r->height = draw(rng, 0, 3);
+}
+
+/* every field of lane k of a lane setpoint against the scalar setpoint */
+static int compare_setpoint_k(const qs_lane_setpoint *l, const qs_setpoint *s, int k,
+                              const char *what, int trial, int failed, long *checks)
+{
+    int f = 0;
+    f += compare_lane_k(l->position, s->position, 3, k, what, trial, failed + f, checks);
+    f += compare_lane_k(l->velocity, s->velocity, 3, k, what, trial, failed + f, checks);
+    f += compare_lane_k(l->acceleration, s->acceleration, 3, k, what, trial, failed + f, checks);
+    f += compare_lane_k(l->jerk, s->jerk, 3, k, what, trial, failed + f, checks);
+    f += compare_lane_k(l->snap, s->snap, 3, k, what, trial, failed + f, checks);
+    f += compare_lane_k(&l->yaw, &s->yaw, 1, k, what, trial, failed + f, checks);
+    f += compare_lane_k(&l->yaw_rate, &s->yaw_rate, 1, k, what, trial, failed + f, checks);
+    f += compare_lane_k(&l->yaw_acceleration, &s->yaw_acceleration, 1, k, what, trial,
+                        failed + f, checks);
+    return f;
+}
+
+/* The periodic references (lanes/reference_lane.h): for each covered kind, every lane its own
+ * parameters (axes that stand, by a zero or negative-zero radius, amplitude or frequency, beside
+ * axes that move; negative frequencies; phases up to 1e6 rad), times from 0 to 1e5 s in whole
+ * seconds and fractions (and unsplit), against qs_reference_eval_split for the lane alone, every
+ * field bit for bit; qs_lane_floor against qs_floor on special values and random ones, and the
+ * phase reductions against internal.h's. */
+static int check_reference(long *checks)
+{
+    static const int kinds[4] = {QS_REFERENCE_SETPOINT, QS_REFERENCE_CIRCLE,
+                                 QS_REFERENCE_LISSAJOUS, QS_REFERENCE_SINUSOIDS};
+    const qs_real big = 1 / QS_EPSILON;
+    const qs_real specials[] = {0, QS_R(-0.0), QS_R(0.5), QS_R(-0.5), QS_R(0.25), QS_R(-0.25),
+                                QS_R(0.75), QS_R(-0.75), 1, -1, QS_R(1.5), QS_R(-1.5),
+                                QS_R(2.5), QS_R(-2.5), QS_R(1e-300), QS_R(-1e-300),
+                                QS_R(4.9e-324), QS_R(-4.9e-324), QS_R(123456.789),
+                                QS_R(-123456.789), big, -big, big - QS_R(0.5), -(big - QS_R(0.5)),
+                                big / 2 + QS_R(0.5), -(big / 2 + QS_R(0.5)), big - 1, 1 - big,
+                                2 * big, -2 * big, QS_R(1e300), QS_R(-1e300), (qs_real)INFINITY,
+                                -(qs_real)INFINITY, (qs_real)NAN, -(qs_real)NAN,
+                                QS_R(0.9999999999999999), QS_R(-0.9999999999999999),
+                                QS_R(4503599627370495.5), QS_R(-4503599627370495.5)};
+    const int n_specials = (int)(sizeof specials / sizeof specials[0]);
+    unsigned long rng = 4242;
+    int failed = 0, trial, k, i;
+    for (i = 0; i < n_specials + 20000; ++i) {   /* floor; neighbours hold other values */
+        qs_lane x, y;
+        for (k = 0; k < QS_W; ++k) {
+            const int j = (i + k * 7) % (n_specials + 20000);
+            qs_lane_set(&x, k, j < n_specials ? specials[j]
+                                              : draw(&rng, -1, 1) * QS_POW(10, draw(&rng, -3, 17)));
+        }
+        y = qs_lane_floor(x);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(y, k), qs_floor(xk))
+                || (xk != xk) != (qs_lane_get(y, k) != qs_lane_get(y, k))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: floor(%.17g) = %.17g, qs_floor %.17g\n", QS_W, k,
+                           (double)xk, (double)qs_lane_get(y, k), (double)qs_floor(xk));
+                ++failed;
+            }
+            ++*checks;
+        }
+    }
+    for (trial = 0; trial < 4000; ++trial) {   /* the phase reductions */
+        const qs_real tw = QS_FLOOR(draw(&rng, 0, 1e5)), tf = draw(&rng, 0, 1);
+        qs_lane w, hz, rad, turns;
+        for (k = 0; k < QS_W; ++k)
+            qs_lane_set(&w, k, reference_param(&rng, -50, 50));
+        hz = qs_lane_phase_hz(w, tw, tf);
+        rad = qs_lane_phase_rad(w, tw, tf);
+        turns = qs_lane_turns_rad(w, tw, tf);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real wk = qs_lane_get(w, k);
+            const qs_real want[3] = {qs_phase_hz(wk, tw, tf), qs_phase_rad(wk, tw, tf),
+                                     qs_turns_rad(wk, tw, tf)};
+            const qs_lane got[3] = {hz, rad, turns};
+            failed += compare_lane_k(got, want, 3, k, "phase hz, rad, turns", trial, failed,
+                                     checks);
+        }
+    }
+    for (trial = 0; trial < 12000; ++trial) {
+        const int kind = kinds[trial % 4];
+        qs_reference refs[QS_W];
+        qs_lane_reference lr;
+        int j;
+        for (k = 0; k < QS_W; ++k) {
+            random_reference(&rng, kind, &refs[k]);
+            if (trial / 4 % 4 == 3) {   /* an axis that stands in every lane */
+                refs[k].radius[trial % 3] = refs[k].amplitude[trial % 3] = 0;
+                if (trial % 2)
+                    refs[k].A = 0;
+                else
+                    refs[k].b = 0;
+            }
+            qs_lane_reference_put(&lr, k, &refs[k]);
+        }
+        failed += !qs_lane_reference_covers(kind);
+        ++*checks;
+        for (j = 0; j < 6; ++j) {
+            qs_real tw, tf;
+            qs_lane_setpoint l;
+            if (j == 0)
+                tw = 0, tf = 0;
+            else if (j == 1)
+                tw = QS_FLOOR(draw(&rng, 0, 1e5)), tf = 0;
+            else if (j == 2)
+                tw = 100000, tf = draw(&rng, 0, 1);
+            else
+                tw = QS_FLOOR(draw(&rng, 0, 1e5)), tf = draw(&rng, 0, 1);
+            if (j == 5) {
+                const qs_real t = draw(&rng, 0, 1e5);
+                qs_lane_reference_eval(&lr, t, &l);
+                for (k = 0; k < QS_W; ++k) {
+                    qs_setpoint s;
+                    qs_reference_eval(&refs[k], t, &s);
+                    failed += compare_setpoint_k(&l, &s, k, "reference eval", trial, failed,
+                                                 checks);
+                }
+            } else {
+                qs_lane_reference_eval_split(&lr, tw, tf, &l);
+                for (k = 0; k < QS_W; ++k) {
+                    qs_setpoint s;
+                    qs_reference_eval_split(&refs[k], tw, tf, &s);
+                    failed += compare_setpoint_k(&l, &s, k, "reference eval_split", trial,
+                                                 failed, checks);
+                }
+            }
+        }
+    }
+    failed += qs_lane_reference_covers(QS_REFERENCE_PIECEWISE) != 0;
+    failed += qs_lane_reference_covers(99) != 0;
+    *checks += 2;
+    return failed;
+}
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -1236,5 +1411,5 @@ int LANE_CHECK(long *checks)
            + check_rigid_body(checks) + check_rigid_body_steps(checks)
            + check_rigid_body_domain(checks)
            + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks)
-           + check_mixer(checks) + check_sta(checks);
+           + check_mixer(checks) + check_sta(checks) + check_reference(checks);
 }
