@@ -95,6 +95,27 @@ static inline void qs_lane_setpoint_put(qs_lane_setpoint *d, int k, const qs_set
 #endif
 }
 
+/* lane k of a set-point as the scalar struct */
+static inline void qs_lane_setpoint_get(const qs_lane_setpoint *d, int k, qs_setpoint *out)
+{
+#if QS_W == 1
+    (void)k;
+    *out = *d;
+#else
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->position[i] = qs_lane_get(d->position[i], k);
+        out->velocity[i] = qs_lane_get(d->velocity[i], k);
+        out->acceleration[i] = qs_lane_get(d->acceleration[i], k);
+        out->jerk[i] = qs_lane_get(d->jerk[i], k);
+        out->snap[i] = qs_lane_get(d->snap[i], k);
+    }
+    out->yaw = qs_lane_get(d->yaw, k);
+    out->yaw_rate = qs_lane_get(d->yaw_rate, k);
+    out->yaw_acceleration = qs_lane_get(d->yaw_acceleration, k);
+#endif
+}
+
 static inline void qs_lane_command_get(const qs_lane_command *c, int k, qs_command *out)
 {
 #if QS_W == 1

@@ -19,6 +19,7 @@
 #include "paper_laws_lane.h"
 #include "paper_plant_lane.h"
 #include "mixer_lane.h"
+#include "reference_lane.h"
 #include "rigid_body_lane.h"
 #include "se3_lane.h"
 #include "sinusoids_lane.h"
@@ -210,6 +211,8 @@ typedef struct {
     qs_lane sta_position[3], sta_attitude[3];   /* the super-twisting integrals v */
     qs_lane_vehicle_model model;
     qs_lane_mixer mixer;
+    qs_lane_reference reference;
+    int reference_in_lanes;   /* the group's reference is evaluated over lanes into sp */
     qs_lane_setpoint sp;
     qs_lane input[4];    /* the command of the last tick in the paper's units (the paper plant's
                             input; the metrics' and records' command), lane by lane (the lanes
@@ -236,6 +239,7 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
 {
     int k;
     memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
+    laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
         const qs_controller_params *ctl = &f[k].sc->controller;
         if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA) {
@@ -244,6 +248,7 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
         } else {
             qs_lane_law_params_put(&laws->params, k, ctl);
         }
+        qs_lane_reference_put(&laws->reference, k, &f[k].sc->reference);
         if (f[k].sc->plant_model == QS_PLANT_RIGID_BODY) {   /* the body moment and the mixer */
             qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);
             qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);
@@ -305,12 +310,13 @@ static void tick_measurement(lane_flight *f, int count, const int active[QS_W], 
     }
 }
 
-/* The set-points of a tick into the controller's lanes (a set-point's were put once). */
+/* The set-points of a tick into the controller's lanes (a set-point's were put once, a reference
+ * over lanes is there already). */
 static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
                            const int active[QS_W])
 {
     int k;
-    for (k = 0; k < count; ++k)
+    for (k = 0; k < count && !laws->reference_in_lanes; ++k)
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
@@ -456,6 +462,9 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const int lanes_law = laws_in_lanes(sc[0]);
     const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
                            || sc[0]->controller.kind == QS_CONTROLLER_STA;
+    /* the group's reference over lanes (reference_lane.h: the group shares its kind), else per
+     * flight */
+    const int lane_reference = lanes_law && qs_lane_reference_covers(sc[0]->reference.kind);
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
@@ -508,8 +517,10 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         /* what needs the flights one by one at this step: a record, a controller that ticks per
          * flight, a reference to evaluate, or an exit */
         int per_flight = (any_records && step % record_every == 0) || (tick && !lanes_law)
-                         || (moving_reference && step > 0 && !lane_tick);
+                         || (moving_reference && !lane_reference && step > 0 && !lane_tick);
         plant_status(&plant, x, status);
+        if (lane_reference && moving_reference && step > 0)
+            qs_lane_reference_eval(&laws.reference, t, &laws.sp);
         if (plant.rigid)
             rigid_measure(x, &truth, paper_lanes);
         if (lane_tick) {   /* the statuses before the tick, then the tick over lanes */
@@ -517,7 +528,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             for (k = 0; k < count; ++k) {
                 if (!active[k])
                     continue;
-                if (step > 0 && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+                if (step > 0 && !lane_reference
+                    && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&f[k].sc->reference, t, &f[k].sp);
                 f[k].status = status[k];
                 if (any_records)
@@ -545,8 +557,11 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 state_of_lane(paper_lanes, 12, k, paper_buffer);
                 paper = paper_buffer;
             }
+            if (lane_reference && moving_reference)   /* for the record */
+                qs_lane_setpoint_get(&laws.sp, k, &fk->sp);
             if (!lane_tick) {
-                if (step > 0 && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
+                if (step > 0 && !lane_reference
+                    && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&fk->sc->reference, t, &fk->sp);
                 fk->status = status[k];
             }
@@ -585,14 +600,15 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 --live;
             }
         }
-        if (lanes_law && moving_reference && !lane_tick)   /* between ticks, for the metrics */
+        if (lanes_law && moving_reference && !lane_reference && !lane_tick)   /* for the metrics */
             for (k = 0; k < count; ++k)
                 if (active[k])
                     qs_lane_setpoint_put(&laws.sp, k, &f[k].sp);
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
 #if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
-            qs_sim_metrics_update(&metrics, t, state, &f[0].sp, f[0].held.input);
+            qs_sim_metrics_update(&metrics, t, state, lanes_law ? &laws.sp : &f[0].sp,
+                                  f[0].held.input);
 #else
             qs_lane position[3], yaw, command[4];
             if (lanes_law) {   /* the tick's own lanes (a set-point's put once) */

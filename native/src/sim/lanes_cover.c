@@ -13,7 +13,8 @@ int qs_lanes_cover(const qs_scenario *sc)
 /* The same controller (of the same form for the paper's laws: the options the lanes keep as
  * branches; for the super-twisting controller the same switching functions), the same plant model
  * (and on the rigid body the same rotor count and mixer rule: one state size, one loop over the
- * rotors and one mixer rule for the group), the same steps of the same size. */
+ * rotors and one mixer rule for the group), the same kind of reference (evaluated over lanes), the
+ * same steps of the same size. */
 int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
 {
     const qs_controller_params *a = &first->controller, *b = &other->controller;
@@ -25,6 +26,7 @@ int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
                                         &b->sta.attitude.switching))))
         return 0;
     return first->plant_model == other->plant_model
+           && first->reference.kind == other->reference.kind
            && (first->plant_model != QS_PLANT_RIGID_BODY
                || (first->vehicle.rotors.n_rotors == other->vehicle.rotors.n_rotors
                    && a->mixer.saturation == b->mixer.saturation))
