@@ -16,7 +16,8 @@ from quadsmc.core import ffi, lib
 from quadsmc.scenario import load_scenario, with_values
 
 CASES = [("paper", "ftsmc"), ("paper", "ntsmc"), ("paper-dryden", "ftsmc"),
-         ("paper-dryden", "ntsmc"), ("crazyflie-circle", "se3"), ("hummingbird-figure8-wind", "pid")]
+         ("paper-dryden", "ntsmc"), ("crazyflie-circle", "se3"), ("hummingbird-figure8-wind", "pid"),
+         ("crazyflie-hover-wind", "sta"), ("hummingbird-lissajous", "ftsmc")]
 
 
 def _best(run, repeats: int = 3) -> float:

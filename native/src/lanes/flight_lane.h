@@ -147,6 +147,17 @@ static inline void qs_lane_command_get(const qs_lane_command *c, int k, qs_comma
                         f(qs_lane_get((x), qs_map_k_), qs_lane_get((y), qs_map_k_)));           \
     } while (0)
 
+/* sgn(v) = (v > 0) - (v < 0), 0 for 0 and NaN: internal.h's qs_sgn, lane by lane */
+#if QS_W == 1
+#define qs_lane_sgn qs_sgn
+#else
+static inline qs_lane qs_lane_sgn(qs_lane v)
+{
+    return qs_lane_select(v > 0, qs_lane_splat(1),
+                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
+}
+#endif
+
 static inline qs_lane qs_lane_cbrt(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_CBRT, x, y); return y; }
 static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_TANH, x, y); return y; }
 static inline qs_lane qs_lane_atan(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_ATAN, x, y); return y; }

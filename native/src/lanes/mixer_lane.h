@@ -15,7 +15,7 @@
 #define QUADSMC_MIXER_LANE_H
 
 #include "../flight/flight_internal.h"
-#include "lane.h"
+#include "flight_lane.h"
 
 #if QS_W == 1
 
@@ -26,17 +26,6 @@ static inline void qs_lane_mixer_put(qs_lane_mixer *d, int k, const qs_mixer *s)
 {
     (void)k;
     *d = *s;
-}
-
-/* sgn and |x| of the scalar code (internal.h's qs_sgn: 0 for 0 and NaN) */
-static inline qs_lane qs_lane_mixer_sgn(qs_lane v)
-{
-    return qs_sgn(v);
-}
-
-static inline qs_lane qs_lane_mixer_abs(qs_lane v)
-{
-    return QS_FABS(v);
 }
 
 /* steps 2 and 3 of the prioritized rule for lane k: at one lane the lanes are the flight's own
@@ -73,18 +62,6 @@ static inline void qs_lane_mixer_put(qs_lane_mixer *d, int k, const qs_mixer *s)
     qs_lane_set(&d->k_eta, k, s->k_eta);
     qs_lane_set(&d->speed_min, k, s->speed_min);
     qs_lane_set(&d->speed_max, k, s->speed_max);
-}
-
-/* qs_sgn lane by lane: 1, -1, or 0 for 0 and NaN */
-static inline qs_lane qs_lane_mixer_sgn(qs_lane v)
-{
-    return qs_lane_select(v > 0, qs_lane_splat(1),
-                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
-}
-
-static inline qs_lane qs_lane_mixer_abs(qs_lane v)
-{
-    return qs_lane_abs(v);
 }
 
 /* steps 2 and 3 of the prioritized rule for lane k: its parts taken out of the lanes, its f
@@ -133,7 +110,7 @@ static inline qs_lane_mask qs_lane_mixer_allocate(const qs_lane_mixer *m, qs_lan
             const qs_lane s = (m->inverse[i][0] * thrust + m->inverse[i][1] * moment[0]
                                + m->inverse[i][2] * moment[1]
                                + m->inverse[i][3] * moment[2]) / m->k_eta;
-            const qs_lane w = qs_lane_mixer_sgn(s) * qs_lane_sqrt(qs_lane_mixer_abs(s));
+            const qs_lane w = qs_lane_sgn(s) * qs_lane_sqrt(qs_lane_abs(s));
             speed_command[i] = qs_lane_mixer_clamp(w, lo, hi);
             saturated |= speed_command[i] != w;
         }

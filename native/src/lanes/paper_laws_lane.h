@@ -196,20 +196,13 @@ static inline int qs_lane_laws_same_form(const qs_controller_params *a,
  *     for the scalar core (cbrt, pow, tanh, atan, exp) called lane by lane on the same arguments,
  *     which keeps their bits --- */
 
-/* (QS_LANE_MAP1 and qs_lane_cbrt, tanh, atan, exp: flight_lane.h) */
+/* (qs_lane_sgn, QS_LANE_MAP1 and qs_lane_cbrt, tanh, atan, exp: flight_lane.h) */
 
 #if QS_W == 1
-#define qs_lane_sgn qs_sgn
 #define qs_lane_sig qs_sig
 #define qs_lane_pow_nonneg qs_pow_nonneg
 #define qs_lane_switch qs_switch
 #else
-static inline qs_lane qs_lane_sgn(qs_lane v)   /* (v > 0) - (v < 0), 0 for NaN */
-{
-    return qs_lane_select(v > 0, qs_lane_splat(1),
-                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
-}
-
 static inline qs_lane qs_lane_sat(qs_lane v)   /* clamp(v, -1, 1) */
 {
     return qs_lane_select(v > 1, qs_lane_splat(1),
