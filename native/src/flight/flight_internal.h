@@ -104,31 +104,13 @@ void qs_pid_update(const qs_pid_params *p, const qs_vehicle_model *model, const 
                    qs_pid_memory *memory, int first, qs_real dt, const qs_measurement *m,
                    const qs_setpoint *sp, qs_command *out, qs_real diag[12]);
 /* pid_attitude.c: the desired attitude of a thrust direction and yaw (PX4's bodyzToAttitude),
- * the body-rate setpoint of the reduced-attitude P law, and the body-rate PID with its moment. */
+ * the body-rate setpoint of the reduced-attitude P law, and the body-rate PID with its moment.
+ * All of them lanes/pid_lane.h at one lane (with the low pass and the filtered derivative). */
 void qs_pid_attitude_setpoint(const qs_real b3[3], qs_real yaw, qs_real R_d[9]);
 void qs_pid_rate_setpoint(const qs_pid_params *p, const qs_real R[9], const qs_real R_d[9],
                           qs_real yaw_rate, qs_real rate_sp[3]);
 void qs_pid_rate_control(const qs_pid_params *p, const qs_vehicle_model *model,
                          qs_pid_memory *memory, int first, qs_real dt, const qs_real rate_sp[3],
                          const qs_real w[3], qs_real moment[3]);
-/* The gain a of the first-order low pass y += a (x - y) at cutoff_hz and step dt (backward
- * Euler: a = w dt / (1 + w dt), w = 2 pi cutoff_hz); 1 (no filter) for cutoff_hz <= 0. */
-static inline qs_real qs_lowpass_gain(qs_real cutoff_hz, qs_real dt)
-{
-    const qs_real wdt = 2 * QS_PI * cutoff_hz * dt;
-    return cutoff_hz > 0 ? wdt / (1 + wdt) : 1;
-}
-
-/* The low-passed derivative of a signal x over one tick of dt: the stored previous value and
- * derivative advance (they start at x and 0 on the first tick). */
-static inline void qs_filtered_derivative(qs_real x, qs_real dt, qs_real gain, int first,
-                                          qs_real *previous, qs_real *rate)
-{
-    if (first)
-        *rate = 0;
-    else
-        *rate += gain * ((x - *previous) / dt - *rate);
-    *previous = x;
-}
 
 #endif /* QUADSMC_FLIGHT_INTERNAL_H */

@@ -32,7 +32,10 @@
  * rotors, both rules, lopsided layouts) and command (near hover, moderate, strongly saturating,
  * NaN, infinite, zero), lanes that fit and lanes that take the prioritized rule's slow path in one
  * group, against qs_mixer_allocate bit for bit (the speeds and the saturated flag); the
- * super-twisting controller (lanes/sta_lane.h) over 40 ticks against qs_sta_update. */
+ * super-twisting controller (lanes/sta_lane.h) over 40 ticks against qs_sta_update; the PX4
+ * cascade (lanes/pid_lane.h) over 40 ticks against qs_pid_update (command, memory, diag), and its
+ * attitude and rate setpoints on thrust directions down and horizontal and attitudes opposite
+ * the desired one. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -43,6 +46,7 @@
 #include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/mixer_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/pid_lane.h"
 #include "../../src/lanes/rigid_body_lane.h"
 #include "../../src/lanes/se3_lane.h"
 #include "../../src/lanes/sinusoids_lane.h"
@@ -1155,6 +1159,277 @@ static int check_sta(long *checks)
     }
     return failed;
 }
+/* Random PID gains for one lane: positive gains as a rule, with a zero or negative velocity_p, no
+ * integrator bound, no filter (cutoff 0 or below), a yaw weight of 0 or below 1e-4, and (without
+ * rotors) a negative thrust_min, mixed in; the group's options given. */
+static void random_pid_params(unsigned long *rng, qs_pid_params *p, int anti_windup, int decouple,
+                              int pick)
+{
+    int i;
+    memset(p, 0, sizeof *p);
+    for (i = 0; i < 3; ++i) {
+        p->position_p[i] = draw(rng, QS_R(0.2), 3);
+        p->velocity_p[i] = (pick + i) % 11 == 0 ? 0 : ((pick + i) % 13 == 0 ? -1 : draw(rng, QS_R(0.5), 6));
+        p->velocity_i[i] = draw(rng, 0, 3);
+        p->velocity_d[i] = draw(rng, 0, QS_R(0.5));
+        p->velocity_i_limit[i] = (pick + i) % 3 == 0 ? 0 : draw(rng, QS_R(0.05), 3);
+        p->attitude_p[i] = draw(rng, 1, 8);
+        p->rate_max[i] = draw(rng, QS_R(0.5), 6);
+        p->rate_p[i] = draw(rng, QS_R(0.05), 2);
+        p->rate_i[i] = draw(rng, 0, 2);
+        p->rate_d[i] = draw(rng, 0, QS_R(0.02));
+        p->rate_i_limit[i] = (pick + 2 * i) % 3 == 0 ? -1 : draw(rng, QS_R(0.01), 2);
+    }
+    p->velocity_d_cutoff_hz = pick % 5 == 0 ? 0 : (pick % 7 == 0 ? -3 : draw(rng, 1, 50));
+    p->rate_d_cutoff_hz = pick % 4 == 0 ? 0 : draw(rng, 5, 100);
+    p->acceleration_decouple = decouple;
+    p->anti_windup = anti_windup;
+    p->tilt_max = draw(rng, QS_R(0.1), QS_R(1.5));
+    p->thrust_min = pick % 9 == 0 ? draw(rng, -1, 0) : draw(rng, 0, QS_R(0.5));
+    p->thrust_max = draw(rng, QS_R(0.2), QS_R(1.2));
+    p->thrust_xy_margin = draw(rng, 0, QS_R(0.6));
+    p->yaw_weight = pick % 6 == 0 ? 0 : (pick % 6 == 1 ? QS_R(5e-5) : draw(rng, 0, 1));
+}
+
+/* The rotation about axis (0: x, 1: y) by angle */
+static void axis_rotation(int axis, qs_real angle, qs_real R[9])
+{
+    qs_real s, c;
+    int i;
+    qs_sincos(angle, &s, &c);
+    for (i = 0; i < 9; ++i)
+        R[i] = 0;
+    if (axis == 0) {
+        R[0] = 1;
+        R[4] = c; R[5] = -s;
+        R[7] = s; R[8] = c;
+    } else {
+        R[4] = 1;
+        R[0] = c; R[2] = s;
+        R[6] = -s; R[8] = c;
+    }
+}
+
+/* The PX4 cascade (lanes/pid_lane.h) over 40 ticks (first = 1, then 0) against qs_pid_update for
+ * each lane alone: every lane its own state (the five attitude kinds; some exactly upside down or
+ * within 1e-4 of it, at the set-point, so that the thrust is along e_z and the attitude error
+ * takes its corner case), gains (filters on and off, integrator bounds or none, velocity_p <= 0,
+ * yaw weight 0), model, mixer (no rotors, 4, 6, 8; full thrusts below and far above the weight),
+ * set-point (far, near, at it) and measurement noise from tick to tick; the group's options
+ * (anti_windup, acceleration_decouple) both ways. Command, memory and diag, bit for bit. Then the
+ * attitude setpoint and the rate setpoint on drawn thrust directions and attitudes: b3 up, down,
+ * exactly horizontal along y_C, near it, e_z and e_z,d opposite and nearly so. */
+static int check_pid(long *checks)
+{
+    unsigned long rng = 7177;
+    int failed = 0, trial, k, i, tick;
+    long corner = 0, down = 0, horizontal = 0;
+    for (trial = 0; trial < 1200; ++trial) {
+        const int anti_windup = trial % 2, decouple = trial / 2 % 2;
+        const int n = trial / 4 % 4 == 0 ? 0 : 2 + 2 * (trial / 4 % 4);   /* 0, 4, 6, 8 */
+        qs_rigid_body_params v;
+        qs_real x[QS_RB_MAX_STATE], diag[12];
+        qs_measurement ms[QS_W];
+        qs_setpoint sp[QS_W];
+        qs_pid_params gains[QS_W];
+        qs_vehicle_model model[QS_W];
+        qs_mixer mixers[QS_W];
+        qs_pid_memory mem[QS_W], mem_k;
+        qs_command cs, cl_k;
+        qs_lane_measurement ml;
+        qs_lane_setpoint spl;
+        qs_lane_pid_params gl;
+        qs_lane_vehicle_model modell;
+        qs_lane_mixer mixl;
+        qs_lane_pid_memory meml;
+        qs_lane_command cl;
+        qs_lane diagl[12];
+        int still[QS_W];
+        const qs_real dt = trial % 3 == 0 ? QS_R(0.002) : QS_R(0.01);
+        memset(&v, 0, sizeof v);
+        memset(&ml, 0, sizeof ml);
+        memset(&spl, 0, sizeof spl);
+        memset(&meml, 0, sizeof meml);
+        for (k = 0; k < QS_W; ++k) {
+            const int form = (trial * 3 + k) % 7;   /* 0, 1: at the set-point; 2: near; else far */
+            random_attitude_state(&rng, (trial + k) % 5, x);
+            memset(&ms[k], 0, sizeof ms[k]);
+            qs_rigid_body_measure(&v, x, &ms[k]);
+            random_pid_params(&rng, &gains[k], anti_windup, decouple, trial * 5 + k);
+            model[k].mass = draw(&rng, QS_R(0.02), 2);
+            model[k].g = draw(&rng, QS_R(9.7), QS_R(9.9));
+            random_inertia(&rng, (trial + k) % 2, model[k].inertia);
+            if (n > 0)
+                random_mixer(&rng, &mixers[k], n, (trial + k) % 2, 0);
+            else
+                memset(&mixers[k], 0, sizeof mixers[k]);
+            memset(&sp[k], 0, sizeof sp[k]);
+            for (i = 0; i < 3; ++i) {
+                const qs_real far = form >= 3 ? 20 : QS_R(0.05);
+                sp[k].position[i] = ms[k].position[i] + draw(&rng, -far, far);
+                sp[k].velocity[i] = ms[k].velocity[i] + draw(&rng, -far, far) / 4;
+                sp[k].acceleration[i] = draw(&rng, -5, 5);
+            }
+            sp[k].yaw = draw(&rng, -4, 4);
+            sp[k].yaw_rate = draw(&rng, -2, 2);
+            still[k] = form <= 1;
+            if (still[k]) {   /* the thrust along e_z: up, or (g + a_z < 0, no T_min) down or 0 */
+                for (i = 0; i < 3; ++i) {
+                    sp[k].position[i] = ms[k].position[i];
+                    sp[k].velocity[i] = ms[k].velocity[i];
+                }
+                sp[k].acceleration[0] = sp[k].acceleration[1] = 0;
+                if (trial % 5 == 0)
+                    sp[k].acceleration[2] = -2 * model[k].g;
+                /* upside down exactly, or within 1e-4 of it about x or y */
+                axis_rotation((trial + k) % 2, QS_PI - (form == 0 ? 0 : QS_R(1e-4)),
+                              ms[k].rotation);
+            }
+            qs_pid_reset(&mem[k]);
+            qs_lane_measurement_put(&ml, k, &ms[k]);
+            qs_lane_setpoint_put(&spl, k, &sp[k]);
+            qs_lane_pid_params_put(&gl, k, &gains[k]);
+            qs_lane_vehicle_model_put(&modell, k, &model[k]);
+            qs_lane_mixer_put(&mixl, k, &mixers[k]);
+            qs_lane_pid_memory_put(&meml, k, &mem[k]);
+        }
+        for (tick = 0; tick < 40; ++tick) {
+            const int first = tick == 0;
+            qs_lane_pid_update(&gl, &modell, &mixl, &meml, first, dt, &ml, &spl, &cl,
+                               tick % 7 == 3 ? NULL : diagl);
+            for (k = 0; k < QS_W; ++k) {
+                qs_pid_update(&gains[k], &model[k], &mixers[k], &mem[k], first, dt, &ms[k],
+                              &sp[k], &cs, tick % 7 == 3 ? NULL : diag);
+                qs_lane_command_get(&cl, k, &cl_k);
+                failed += cl_k.kind != cs.kind;
+                failed += compare_lane_k(&cl.thrust, &cs.thrust, 1, k, "pid thrust", trial,
+                                         failed, checks);
+                failed += compare_lane_k(cl.torque, cs.torque, 3, k, "pid torque", trial, failed,
+                                         checks);
+                qs_lane_pid_memory_get(&meml, k, &mem_k);
+                failed += compare_lane_k(meml.velocity_integral, mem[k].velocity_integral, 3, k,
+                                         "pid velocity_integral", trial, failed, checks);
+                failed += compare_lane_k(meml.velocity_error, mem[k].velocity_error, 3, k,
+                                         "pid velocity_error", trial, failed, checks);
+                failed += compare_lane_k(meml.velocity_error_rate, mem[k].velocity_error_rate, 3,
+                                         k, "pid velocity_error_rate", trial, failed, checks);
+                failed += compare_lane_k(meml.rate_integral, mem[k].rate_integral, 3, k,
+                                         "pid rate_integral", trial, failed, checks);
+                failed += compare_lane_k(meml.rate, mem[k].rate, 3, k, "pid rate", trial, failed,
+                                         checks);
+                failed += compare_lane_k(meml.angular_acceleration, mem[k].angular_acceleration,
+                                         3, k, "pid angular_acceleration", trial, failed, checks);
+                failed += memcmp(&mem_k, &mem[k], sizeof mem_k) != 0;
+                if (tick % 7 != 3)
+                    failed += compare_lane_k(diagl, diag, 12, k, "pid diag", trial, failed,
+                                             checks);
+                if (!still[k]) {   /* the measurement moves: the filters and integrators work */
+                    for (i = 0; i < 3; ++i) {
+                        ms[k].velocity[i] += draw(&rng, QS_R(-0.2), QS_R(0.2));
+                        ms[k].body_rate[i] += draw(&rng, QS_R(-0.5), QS_R(0.5));
+                        ms[k].position[i] += ms[k].velocity[i] * dt;
+                    }
+                    qs_lane_measurement_put(&ml, k, &ms[k]);
+                }
+                *checks += 2;
+            }
+        }
+    }
+    /* the attitude setpoint and the rate setpoint (with the attitude error) on drawn inputs */
+    for (trial = 0; trial < 20000; ++trial) {
+        qs_real b3[QS_W][3], yaw[QS_W], yaw_rate[QS_W], R[QS_W][9], R_d[9], rate_sp[3];
+        qs_pid_params gains[QS_W];
+        qs_lane_pid_params gl;
+        qs_lane b3l[3], yawl, yaw_ratel, Rl[9], R_dl[9], rate_spl[3];
+        for (k = 0; k < QS_W; ++k) {
+            const int form = (trial * 5 + k * 3) % 8;
+            qs_real s, c, ex[QS_RB_MAX_STATE];
+            qs_rigid_body_params v;
+            qs_measurement meas;
+            random_pid_params(&rng, &gains[k], 1, 1, trial + k);
+            yaw[k] = draw(&rng, -4, 4);
+            yaw_rate[k] = draw(&rng, -2, 2);
+            qs_sincos(yaw[k], &s, &c);
+            for (i = 0; i < 3; ++i)
+                b3[k][i] = draw(&rng, -1, 1);
+            switch (form) {
+            case 0:   /* horizontal along +-y_C exactly */
+            case 1:
+                b3[k][0] = form == 0 ? -s : s;
+                b3[k][1] = form == 0 ? c : -c;
+                b3[k][2] = 0;
+                break;
+            case 2:   /* near it */
+                b3[k][0] = -s;
+                b3[k][1] = c;
+                b3[k][2] = QS_R(1e-7);
+                break;
+            case 3:
+                b3[k][0] = b3[k][1] = 0;
+                b3[k][2] = trial % 2 ? 1 : -1;
+                break;
+            default: {
+                const qs_real norm = QS_SQRT(b3[k][0] * b3[k][0] + b3[k][1] * b3[k][1]
+                                             + b3[k][2] * b3[k][2]);
+                for (i = 0; i < 3; ++i)
+                    b3[k][i] /= norm;
+            }
+            }
+            down += b3[k][2] < 0;
+            horizontal += form <= 1;
+            for (i = 0; i < 3; ++i)
+                qs_lane_set(&b3l[i], k, b3[k][i]);
+            qs_lane_set(&yawl, k, yaw[k]);
+            qs_lane_set(&yaw_ratel, k, yaw_rate[k]);
+            qs_lane_pid_params_put(&gl, k, &gains[k]);
+            memset(&v, 0, sizeof v);
+            random_attitude_state(&rng, (trial + k) % 5, ex);
+            qs_rigid_body_measure(&v, ex, &meas);
+            memcpy(R[k], meas.rotation, sizeof R[k]);
+        }
+        qs_lane_pid_attitude_setpoint(b3l, yawl, R_dl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_pid_attitude_setpoint(b3[k], yaw[k], R_d);
+            failed += compare_lane_k(R_dl, R_d, 9, k, "pid R_d", trial, failed, checks);
+            /* the attitude: R_d itself, turned by pi about its x or y (opposite e_z), or by
+             * pi - 1e-4, or random */
+            switch ((trial + 2 * k) % 6) {
+            case 0:
+            case 1:
+            case 2:
+            case 3: {
+                qs_real T[9], RT[9];
+                int a, b;
+                axis_rotation((trial + k) % 2, QS_PI - ((trial + 2 * k) % 6 < 2 ? 0 : QS_R(1e-4)),
+                              T);
+                for (a = 0; a < 3; ++a)
+                    for (b = 0; b < 3; ++b)
+                        RT[a * 3 + b] = R_d[a * 3] * T[b] + R_d[a * 3 + 1] * T[3 + b]
+                                        + R_d[a * 3 + 2] * T[6 + b];
+                if ((trial + 2 * k) % 6 != 3)
+                    memcpy(R[k], RT, sizeof RT);
+                corner += (trial + 2 * k) % 6 != 3;
+                break;
+            }
+            default:
+                break;
+            }
+            for (i = 0; i < 9; ++i)
+                qs_lane_set(&Rl[i], k, R[k][i]);
+        }
+        qs_lane_pid_rate_setpoint(&gl, Rl, R_dl, yaw_ratel, rate_spl);
+        for (k = 0; k < QS_W; ++k) {
+            qs_pid_attitude_setpoint(b3[k], yaw[k], R_d);
+            qs_pid_rate_setpoint(&gains[k], R[k], R_d, yaw_rate[k], rate_sp);
+            failed += compare_lane_k(rate_spl, rate_sp, 3, k, "pid rate_sp", trial, failed,
+                                     checks);
+        }
+    }
+    failed += corner == 0 || down == 0 || horizontal == 0;
+    ++*checks;
+    return failed;
+}
+
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -1236,5 +1511,5 @@ int LANE_CHECK(long *checks)
            + check_rigid_body(checks) + check_rigid_body_steps(checks)
            + check_rigid_body_domain(checks)
            + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks)
-           + check_mixer(checks) + check_sta(checks);
+           + check_mixer(checks) + check_sta(checks) + check_pid(checks);
 }
