@@ -1169,7 +1169,8 @@ static void random_pid_params(unsigned long *rng, qs_pid_params *p, int anti_win
     memset(p, 0, sizeof *p);
     for (i = 0; i < 3; ++i) {
         p->position_p[i] = draw(rng, QS_R(0.2), 3);
-        p->velocity_p[i] = (pick + i) % 11 == 0 ? 0 : ((pick + i) % 13 == 0 ? -1 : draw(rng, QS_R(0.5), 6));
+        p->velocity_p[i] = (pick + i) % 11 == 0 ? 0
+                           : ((pick + i) % 13 == 0 ? -1 : draw(rng, QS_R(0.5), 6));
         p->velocity_i[i] = draw(rng, 0, 3);
         p->velocity_d[i] = draw(rng, 0, QS_R(0.5));
         p->velocity_i_limit[i] = (pick + i) % 3 == 0 ? 0 : draw(rng, QS_R(0.05), 3);
@@ -1251,7 +1252,7 @@ static int check_pid(long *checks)
         memset(&spl, 0, sizeof spl);
         memset(&meml, 0, sizeof meml);
         for (k = 0; k < QS_W; ++k) {
-            const int form = (trial * 3 + k) % 7;   /* 0, 1: at the set-point; 2: near; else far */
+            const int form = (trial * 3 + k) % 7;   /* 0, 1: at the set-point; 2: near */
             random_attitude_state(&rng, (trial + k) % 5, x);
             memset(&ms[k], 0, sizeof ms[k]);
             qs_rigid_body_measure(&v, x, &ms[k]);
@@ -1273,7 +1274,7 @@ static int check_pid(long *checks)
             sp[k].yaw = draw(&rng, -4, 4);
             sp[k].yaw_rate = draw(&rng, -2, 2);
             still[k] = form <= 1;
-            if (still[k]) {   /* the thrust along e_z: up, or (g + a_z < 0, no T_min) down or 0 */
+            if (still[k]) {   /* the thrust along e_z: up, or (g + a_z < 0) down or 0 */
                 for (i = 0; i < 3; ++i) {
                     sp[k].position[i] = ms[k].position[i];
                     sp[k].velocity[i] = ms[k].velocity[i];
@@ -1318,7 +1319,8 @@ static int check_pid(long *checks)
                 failed += compare_lane_k(meml.rate, mem[k].rate, 3, k, "pid rate", trial, failed,
                                          checks);
                 failed += compare_lane_k(meml.angular_acceleration, mem[k].angular_acceleration,
-                                         3, k, "pid angular_acceleration", trial, failed, checks);
+                                         3, k, "pid angular_acceleration", trial, failed,
+                                         checks);
                 failed += memcmp(&mem_k, &mem[k], sizeof mem_k) != 0;
                 if (tick % 7 != 3)
                     failed += compare_lane_k(diagl, diag, 12, k, "pid diag", trial, failed,
@@ -1400,8 +1402,8 @@ static int check_pid(long *checks)
             case 3: {
                 qs_real T[9], RT[9];
                 int a, b;
-                axis_rotation((trial + k) % 2, QS_PI - ((trial + 2 * k) % 6 < 2 ? 0 : QS_R(1e-4)),
-                              T);
+                const qs_real off = (trial + 2 * k) % 6 < 2 ? 0 : QS_R(1e-4);
+                axis_rotation((trial + k) % 2, QS_PI - off, T);
                 for (a = 0; a < 3; ++a)
                     for (b = 0; b < 3; ++b)
                         RT[a * 3 + b] = R_d[a * 3] * T[b] + R_d[a * 3 + 1] * T[3 + b]
