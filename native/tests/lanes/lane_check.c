@@ -1192,12 +1192,14 @@ static void random_pid_params(unsigned long *rng, qs_pid_params *p, int anti_win
     p->yaw_weight = pick % 6 == 0 ? 0 : (pick % 6 == 1 ? QS_R(5e-5) : draw(rng, 0, 1));
 }
 
-/* The rotation about axis (0: x, 1: y) by angle */
+/* The rotation about axis (0: x, 1: y) by angle (by pi exactly: diag(1, -1, -1) or
+ * diag(-1, 1, -1)) */
 static void axis_rotation(int axis, qs_real angle, qs_real R[9])
 {
-    qs_real s, c;
+    qs_real s = 0, c = -1;
     int i;
-    qs_sincos(angle, &s, &c);
+    if (angle != QS_PI)
+        qs_sincos(angle, &s, &c);
     for (i = 0; i < 9; ++i)
         R[i] = 0;
     if (axis == 0) {
