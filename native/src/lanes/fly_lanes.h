@@ -18,6 +18,7 @@
 #include "metrics_lane.h"
 #include "paper_laws_lane.h"
 #include "paper_plant_lane.h"
+#include "pid_lane.h"
 #include "mixer_lane.h"
 #include "reference_lane.h"
 #include "rigid_body_lane.h"
@@ -200,15 +201,17 @@ static void plant_step(lane_plant *pl, qs_lane h, const qs_lane input[8], qs_lan
         pl->drift[k] = qs_lane_mask_get(within, k) ? QS_OK : QS_DOMAIN_ATTITUDE;
 }
 
-/* The controller of a group over lanes: the paper's laws on the paper's plant
- * (lanes/paper_laws_lane.h), or SE(3) or the super-twisting controller and the mixer on the rigid
- * body (lanes/se3_lane.h, sta_lane.h, mixer_lane.h). */
+/* The controller of a group over lanes: the paper's laws on either plant
+ * (lanes/paper_laws_lane.h), or SE(3), the PX4 cascade or the super-twisting controller on the
+ * rigid body (lanes/se3_lane.h, pid_lane.h, sta_lane.h), with the mixer there (mixer_lane.h). */
 typedef struct {
     qs_lane_law_params params;
     qs_lane_law_memory memory;
     qs_lane_se3_params se3;
     qs_lane_sta_params sta;
     qs_lane sta_position[3], sta_attitude[3];   /* the super-twisting integrals v */
+    qs_lane_pid_params pid;
+    qs_lane_pid_memory pid_memory;              /* qs_pid_reset: all zero */
     qs_lane_vehicle_model model;
     qs_lane_mixer mixer;
     qs_lane_reference reference;
@@ -222,15 +225,16 @@ typedef struct {
     qs_lane_mask saturated;
 } lane_laws;
 
-/* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC on the paper's plant
- * (the group shares the law's form, qs_lanes_group_fits), or SE(3) or the super-twisting
- * controller on the rigid body (the group shares the mixer's rule and the switching function);
- * PID, and the paper's laws on the rigid body, tick per flight. */
+/* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC on either plant (the
+ * group shares the law's form, qs_lanes_group_fits), or SE(3), PID or the super-twisting
+ * controller on the rigid body (the group shares the mixer's rule and the options of the law);
+ * SE(3), PID and STA on the paper's plant tick per flight. */
 static int laws_in_lanes(const qs_scenario *sc)
 {
     const int kind = sc->controller.kind;
     if (sc->plant_model == QS_PLANT_RIGID_BODY && (kind == QS_CONTROLLER_SE3
-                                                   || kind == QS_CONTROLLER_STA))
+                                                   || kind == QS_CONTROLLER_STA
+                                                   || kind == QS_CONTROLLER_PID))
         return 1;
     return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC;
 }
@@ -242,9 +246,11 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
     laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
         const qs_controller_params *ctl = &f[k].sc->controller;
-        if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA) {
+        if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA
+            || ctl->kind == QS_CONTROLLER_PID) {
             qs_lane_se3_params_put(&laws->se3, k, &ctl->se3);
             qs_lane_sta_params_put(&laws->sta, k, &ctl->sta);
+            qs_lane_pid_params_put(&laws->pid, k, &ctl->pid);
         } else {
             qs_lane_law_params_put(&laws->params, k, ctl);
         }
@@ -320,17 +326,17 @@ static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
-/* One control tick of SE(3) or the super-twisting controller on the rigid body for the flights
- * still flying (sim.c's qs_sim_control_tick_seen): what each flight sees (the ideal measurement,
+/* One control tick of SE(3), PID or the super-twisting controller on the rigid body for the
+ * flights still flying (sim.c's qs_sim_control_tick_seen): what each flight sees (the ideal measurement,
  * through qs_sim_sense per flight where there is noise or an accelerometer to read), the
  * controller, the mixer and the command in the paper's units over lanes, then per flight the held
  * command and diagnostics, the rotor speeds and their finiteness. */
 static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
                         const qs_lane *x, const qs_lane_measurement *truth, int n_state,
-                        int n_rotors, qs_real t, qs_real dt, int want_diag)
+                        int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
-    const int sta = ctl->kind == QS_CONTROLLER_STA;
+    const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane_mask nonfinite;
@@ -341,6 +347,9 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
     if (sta)
         qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
                            laws->sta_attitude, &command, want_diag ? diag : NULL);
+    else if (pid)   /* first: the group's first tick (its flights start together) */
+        qs_lane_pid_update(&laws->pid, &laws->model, &laws->mixer, &laws->pid_memory, first, dt,
+                           &m, &laws->sp, &command, want_diag ? diag : NULL);
     else
         qs_lane_se3_update(&laws->se3, &laws->model, &m, &laws->sp, &command);
     for (i = 0; i < 3; ++i)   /* qs_command_to_rotor_speeds of a body moment */
@@ -355,7 +364,7 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
         lane_flight *fk = &f[k];
         if (!active[k] || fk->status != QS_OK)
             continue;
-        if (sta && want_diag)
+        if ((sta || pid) && want_diag)
             for (i = 0; i < 12; ++i)
                 fk->held.diag[i] = qs_lane_get(diag[i], k);
         for (i = 0; i < n_rotors; ++i)
@@ -461,7 +470,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     lane_laws laws;
     const int lanes_law = laws_in_lanes(sc[0]);
     const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
-                           || sc[0]->controller.kind == QS_CONTROLLER_STA;
+                           || sc[0]->controller.kind == QS_CONTROLLER_STA
+                           || sc[0]->controller.kind == QS_CONTROLLER_PID;
     /* the group's reference over lanes (reference_lane.h: the group shares its kind), else per
      * flight */
     const int lane_reference = lanes_law && qs_lane_reference_covers(sc[0]->reference.kind);
@@ -539,7 +549,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             const qs_lane_measurement *seen = plant.rigid ? &truth : NULL;
             if (moment_law)
                 moment_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
-                            control_dt, want_diag);
+                            control_dt, step == 0, want_diag);
             else
                 laws_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
                           control_dt, want_diag);

@@ -11,7 +11,8 @@ int qs_lanes_cover(const qs_scenario *sc)
 }
 
 /* The same controller (of the same form for the paper's laws: the options the lanes keep as
- * branches; for the super-twisting controller the same switching functions), the same plant model
+ * branches; for the super-twisting controller the same switching functions, for PID the same
+ * anti-windup and decoupling), the same plant model
  * (and on the rigid body the same rotor count and mixer rule: one state size, one loop over the
  * rotors and one mixer rule for the group), the same kind of reference (evaluated over lanes), the
  * same steps of the same size. */
@@ -23,7 +24,10 @@ int qs_lanes_group_fits(const qs_scenario *first, const qs_scenario *other)
         || (a->kind == QS_CONTROLLER_STA
             && (!qs_lane_switch_same(&a->sta.position.switching, &b->sta.position.switching)
                 || !qs_lane_switch_same(&a->sta.attitude.switching,
-                                        &b->sta.attitude.switching))))
+                                        &b->sta.attitude.switching)))
+        || (a->kind == QS_CONTROLLER_PID
+            && (a->pid.anti_windup != b->pid.anti_windup
+                || a->pid.acceleration_decouple != b->pid.acceleration_decouple)))
         return 0;
     return first->plant_model == other->plant_model
            && first->reference.kind == other->reference.kind
