@@ -1643,6 +1643,31 @@ int LANE_CHECK(long *checks)
             *checks += 2;
         }
     }
+    for (i = 0; i < N / 4; ++i) {   /* every lane small (n = 0, the short path) or near pi/4 */
+        qs_lane x, s, c;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            const qs_real u = (qs_real)(j - N / 2) / (N / 2);   /* [-1, 1) */
+            qs_real v = i % 5 == 0 ? u * QS_R(0.7853981633974483) * QS_R(1.0000001)
+                        : (i % 5 == 1 ? u * QS_R(1e-150) : u * QS_R(0.75));
+            if (i % 7 == 0 && k == 0)
+                v = i % 2 ? QS_R(-0.0) : QS_R(0.0);
+            qs_lane_set(&x, k, v);
+        }
+        qs_lane_sincos(x, &s, &c);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(s, k), qs_sin(xk)) || !same_bits(qs_lane_get(c, k), qs_cos(xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d (small): sincos(%.17g) = %.17g, %.17g; scalar %.17g, "
+                           "%.17g\n", QS_W, k, (double)xk, (double)qs_lane_get(s, k),
+                           (double)qs_lane_get(c, k), (double)qs_sin(xk), (double)qs_cos(xk));
+                ++failed;
+            }
+            *checks += 2;
+        }
+    }
     {   /* select, sqrt, abs, any */
         qs_lane a, b, r, q;
         qs_lane_mask m;
