@@ -3,7 +3,7 @@ with the single flight (qs_simulate: the kernel at one lane) and sim.c's own loo
 (qs_simulate_ticks), one thread, metrics only, CPU time, best of three. Prints figures; asserts
 nothing; not part of the tests.
 
-    python benchmarks/bench_lanes.py [--flights 64] [--duration 5] [--json]
+    python benchmarks/bench_lanes.py [--flights 64] [--duration 5] [--repeats 3] [--json]
 """
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def _best(run, repeats: int = 3) -> float:
     return best
 
 
-def measure(name: str, controller: str, flights: int, duration: float) -> dict:
+def measure(name: str, controller: str, flights: int, duration: float, repeats: int) -> dict:
     base = load_scenario(name, {"sim.duration": duration})
     scenarios = [with_values(base, {"sim.seed": 1 + i}) for i in range(flights)]
     array = core.to_c_array(scenarios, controller)
@@ -47,12 +47,12 @@ def measure(name: str, controller: str, flights: int, duration: float) -> dict:
     steps = None
     row = {"scenario": name, "controller": controller, "flights": flights}
     for key, run in (("sim_loop", loop), ("single", single)):
-        seconds = _best(run)
+        seconds = _best(run, repeats)
         steps = sum(int(out[i].n_steps) for i in range(flights))
         row[key] = steps / seconds
     for level in isa.available():
         seconds = _best(lambda: lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0,
-                                                     0, out, ffi.NULL, ffi.NULL))
+                                                     0, out, ffi.NULL, ffi.NULL), repeats)
         row[level.name] = steps / seconds
     return row
 
@@ -61,14 +61,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--flights", type=int, default=64)
     parser.add_argument("--duration", type=float, default=5.0)
+    parser.add_argument("--repeats", type=int, default=3, help="best of this many")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    rows = [measure(n, c, args.flights, args.duration) for n, c in CASES]
+    rows = [measure(n, c, args.flights, args.duration, args.repeats) for n, c in CASES]
     if args.json:
         print(json.dumps(rows, indent=2))
         return
     levels = [lv.name for lv in isa.available()]
-    print("M vehicle-steps/s, one thread, CPU time (best of 3)")
+    print(f"M vehicle-steps/s, one thread, CPU time (best of {args.repeats})")
     print(f"{'case':34s} {'sim.c loop':>10s} {'single':>8s} " + " ".join(f"{n:>8s}" for n in levels))
     for r in rows:
         print(f"{r['scenario'] + ' ' + r['controller']:34s} {r['sim_loop'] / 1e6:10.2f} "

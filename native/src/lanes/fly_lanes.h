@@ -2,18 +2,18 @@
  * rigid body with one rotor count) and one controller flown side by side, one per lane
  * (docs/lanes.md). Included once per ISA level by sim/lanes_<level>.c with QS_W and
  * QS_LANES_ENTRY defined (and that level's target). The loop is sim.c's qs_simulate_ticks, step
- * for step and in the same order of operations: the plant's RK4 step (with the rigid body's
- * renormalisation after it), the Table 1 stepper and the domain check run over lanes
- * (lanes/paper_plant_lane.h, rigid_body_lane.h, sinusoids_lane.h); the paper's laws run
- * over lanes where lanes/paper_laws_lane.h covers the flight's options; everything else (the
- * reference, the turbulence at its own rate, the sensor, the paper's 12-state of the rigid body
- * (qs_plant_paper_state), the recording, and the
- * controllers the lane laws do not cover) is called per flight through the very functions
- * qs_simulate calls (sim_internal.h), so a flight's result is the same bits whatever the width,
- * the level and its neighbours in the group. A flight that leaves the domain records its status,
- * time and state as qs_simulate does and stops counting; its lane goes on computing unread values
- * until the group ends. The streaming metrics run over lanes too (lanes/metrics_lane.h, one update
- * per step): a flight's are taken out of its lane when it leaves, or at the end. */
+ * for step and in the same order of operations. Over lanes: the plant's RK4 step (with the rigid
+ * body's renormalisation after it), the Table 1 stepper and the domain check
+ * (lanes/paper_plant_lane.h, rigid_body_lane.h, sinusoids_lane.h); the ideal measurement; every
+ * controller (paper_laws_lane.h, se3_lane.h, pid_lane.h, sta_lane.h) with the mixer
+ * (mixer_lane.h) and the command's conversions (euler_lane.h); the periodic references
+ * (reference_lane.h); the streaming metrics (metrics_lane.h, one update per step). Per flight,
+ * through the very functions qs_simulate calls (sim_internal.h): the piecewise references, the
+ * turbulence at its own rate, the sensor model and the accelerometer, the records and the exits.
+ * So a flight's result is the same bits whatever the width, the level and its neighbours in the
+ * group. A flight that leaves the domain records its status, time and state as qs_simulate does
+ * and stops counting (its metrics taken out of its lane then, the others' at the end); its lane
+ * goes on computing unread values until the group ends. */
 #include "../sim/sim_internal.h"
 #include "metrics_lane.h"
 #include "paper_laws_lane.h"
@@ -225,18 +225,13 @@ typedef struct {
     qs_lane_mask saturated;
 } lane_laws;
 
-/* Whether the group's controller runs over lanes: the paper's FTSMC or NTSMC on either plant (the
- * group shares the law's form, qs_lanes_group_fits), or SE(3), PID or the super-twisting
- * controller on the rigid body (the group shares the mixer's rule and the options of the law);
- * SE(3), PID and STA on the paper's plant tick per flight. */
+/* Whether the group's controller runs over lanes: every controller on either plant does (the
+ * group shares the law's form and, on the rigid body, the mixer's rule: qs_lanes_group_fits). */
 static int laws_in_lanes(const qs_scenario *sc)
 {
     const int kind = sc->controller.kind;
-    if (sc->plant_model == QS_PLANT_RIGID_BODY && (kind == QS_CONTROLLER_SE3
-                                                   || kind == QS_CONTROLLER_STA
-                                                   || kind == QS_CONTROLLER_PID))
-        return 1;
-    return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC;
+    return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC || kind == QS_CONTROLLER_SE3
+           || kind == QS_CONTROLLER_STA || kind == QS_CONTROLLER_PID;
 }
 
 static void laws_init(lane_laws *laws, const lane_flight *f)
@@ -255,10 +250,8 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
             qs_lane_law_params_put(&laws->params, k, ctl);
         }
         qs_lane_reference_put(&laws->reference, k, &f[k].sc->reference);
-        if (f[k].sc->plant_model == QS_PLANT_RIGID_BODY) {   /* the body moment and the mixer */
-            qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);
-            qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);
-        }
+        qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);   /* the moments' inertia */
+        qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);           /* no rotors: the paper's */
         qs_lane_setpoint_put(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
     }
 }
@@ -279,26 +272,19 @@ static void rigid_measure(const qs_lane *x, qs_lane_measurement *m, qs_lane pape
 }
 
 /* What the flights still flying see at a tick (sim.c's qs_sim_measure): the ideal measurement,
- * which is the paper plant's state (truth NULL) or the rigid body's qs_lane_rigid_body_measure
- * (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
+ * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
+ * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
  * qs_sim_sense on the flight's own state. */
 static void tick_measurement(lane_flight *f, int count, const int active[QS_W], const qs_lane *x,
                              int n_state, const qs_lane_measurement *truth, qs_real t,
                              qs_lane_measurement *m)
 {
     const int per_flight = f[0].sc->controller.wants_specific_force;
-    int i, k;
-    if (truth) {
+    int k;
+    if (truth)
         *m = *truth;
-    } else {
-        for (i = 0; i < 3; ++i) {
-            m->position[i] = x[QS_X + i];
-            m->euler[i] = x[QS_THETA + i];
-            m->velocity[i] = x[QS_X_DOT + i];
-            m->euler_rate[i] = x[QS_THETA_DOT + i];
-            m->specific_force[i] = qs_lane_splat(0);
-        }
-    }
+    else
+        qs_lane_paper_measure(x, qs_controller_reads_rotation(f[0].sc->controller.kind), m);
     for (k = 0; k < count; ++k) {
         qs_measurement ideal, noisy;
         qs_real xk[QS_PLANT_MAX_STATE];
@@ -326,11 +312,11 @@ static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
-/* One control tick of SE(3), PID or the super-twisting controller on the rigid body for the
- * flights still flying (sim.c's qs_sim_control_tick_seen): what each flight sees (the ideal measurement,
- * through qs_sim_sense per flight where there is noise or an accelerometer to read), the
- * controller, the mixer and the command in the paper's units over lanes, then per flight the held
- * command and diagnostics, the rotor speeds and their finiteness. */
+/* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
+ * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
+ * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
+ * NULL), the mixer over lanes; then per flight the held command and diagnostics, the plant input
+ * and its finiteness. */
 static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
                         const qs_lane *x, const qs_lane_measurement *truth, int n_state,
                         int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
@@ -352,14 +338,17 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
                            &m, &laws->sp, &command, want_diag ? diag : NULL);
     else
         qs_lane_se3_update(&laws->se3, &laws->model, &m, &laws->sp, &command);
-    for (i = 0; i < 3; ++i)   /* qs_command_to_rotor_speeds of a body moment */
+    for (i = 0; i < 3; ++i)
         laws->moment[i] = command.torque[i];
-    laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
-                                             laws->speed);
-    laws->input[QS_U] = command.thrust;
+    laws->input[QS_U] = command.thrust;   /* qs_command_to_paper_input of a body moment */
     qs_lane_euler_accel_from_moment(laws->model.inertia, m.euler, m.euler_rate, laws->moment,
                                     &laws->input[QS_TAU_THETA]);
-    nonfinite = qs_lane_nonfinite(laws->speed, n_rotors) | qs_lane_nonfinite(laws->input, 4);
+    nonfinite = qs_lane_nonfinite(laws->input, 4);
+    if (truth) {   /* qs_command_to_rotor_speeds of a body moment */
+        laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
+                                                 laws->speed);
+        nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
+    }
     for (k = 0; k < count; ++k) {   /* SE(3) keeps no diagnostics: held.diag stays zero */
         lane_flight *fk = &f[k];
         if (!active[k] || fk->status != QS_OK)
@@ -367,13 +356,18 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
         if ((sta || pid) && want_diag)
             for (i = 0; i < 12; ++i)
                 fk->held.diag[i] = qs_lane_get(diag[i], k);
-        for (i = 0; i < n_rotors; ++i)
-            fk->input[i] = qs_lane_get(laws->speed[i], k);
-        for (i = 0; i < 3; ++i)
-            fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
         for (i = 0; i < 4; ++i)
             fk->held.input[i] = qs_lane_get(laws->input[i], k);
-        fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+        if (truth) {
+            for (i = 0; i < n_rotors; ++i)
+                fk->input[i] = qs_lane_get(laws->speed[i], k);
+            for (i = 0; i < 3; ++i)
+                fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
+            fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+        } else {
+            for (i = 0; i < 4; ++i)
+                fk->input[i] = fk->held.input[i];
+        }
         if (qs_lane_mask_get(nonfinite, k))
             fk->status = QS_DOMAIN_NONFINITE;
         fk->metrics.tracking.ticks += 1;

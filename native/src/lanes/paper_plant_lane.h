@@ -8,6 +8,7 @@
 #define QUADSMC_PAPER_PLANT_LANE_H
 
 #include "quadsmc.h"
+#include "euler_lane.h"
 #include "lane_sincos.h"
 
 /* qs_plant_params, one lane per flight */
@@ -109,6 +110,32 @@ static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const q
     qs_lane_paper_derivative(p, tmp, input, gamma_1, wind_1, k4);
     for (i = 0; i < 12; ++i)
         x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+/* What an ideal sensor reads on the paper's plant: its state, with R(eta) and the body rate
+ * W(eta) eta_dot when the controller reads the rotation (else the identity and zeros), no
+ * accelerometer reading (qs_sim_sense adds it); paper_plant.c's qs_measurement_from_paper_state is
+ * this at one lane. */
+static inline void qs_lane_paper_measure(const qs_lane state[12], int with_rotation,
+                                         qs_lane_measurement *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->position[i] = state[QS_X + i];
+        out->euler[i] = state[QS_THETA + i];
+        out->velocity[i] = state[QS_X_DOT + i];
+        out->euler_rate[i] = state[QS_THETA_DOT + i];
+        out->specific_force[i] = qs_lane_splat(0);
+    }
+    if (with_rotation) {
+        qs_lane_rotation_from_euler(out->euler, out->rotation);
+        qs_lane_body_rate_from_euler_rate(out->euler, out->euler_rate, out->body_rate);
+    } else {
+        for (i = 0; i < 9; ++i)
+            out->rotation[i] = qs_lane_splat((qs_real)(i % 4 == 0));
+        for (i = 0; i < 3; ++i)
+            out->body_rate[i] = qs_lane_splat(0);
+    }
 }
 
 #endif /* QUADSMC_PAPER_PLANT_LANE_H */

@@ -61,21 +61,5 @@ void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
 void qs_measurement_from_paper_state(const qs_real state[12], int with_rotation,
                                      qs_measurement *out)
 {
-    int i;
-    for (i = 0; i < 3; ++i) {
-        out->position[i] = state[QS_X + i];
-        out->euler[i] = state[QS_THETA + i];
-        out->velocity[i] = state[QS_X_DOT + i];
-        out->euler_rate[i] = state[QS_THETA_DOT + i];
-        out->specific_force[i] = 0;
-    }
-    if (with_rotation) {
-        qs_rotation_from_euler(out->euler, out->rotation);
-        qs_body_rate_from_euler_rate(out->euler, out->euler_rate, out->body_rate);
-    } else {
-        for (i = 0; i < 9; ++i)
-            out->rotation[i] = (i % 4 == 0);
-        for (i = 0; i < 3; ++i)
-            out->body_rate[i] = 0;
-    }
+    qs_lane_paper_measure(state, with_rotation, out);   /* lanes/paper_plant_lane.h at one lane */
 }
