@@ -92,19 +92,6 @@ static void state_of_lane(const qs_lane *x, int n, int k, qs_real *out)
         out[i] = qs_lane_get(x[i], k);
 }
 
-/* qs_plant_status of the paper's plant at every lane: non-finite first, then the tilt. */
-static void domain_status(const qs_lane x[12], int status[QS_W])
-{
-    const qs_lane half_pi = qs_lane_splat(QS_PI / 2);
-    const qs_lane_mask nonfinite = qs_lane_nonfinite(x, 12);
-    qs_lane_mask tilt;
-    int k;
-    tilt = (qs_lane_abs(x[QS_THETA]) >= half_pi) | (qs_lane_abs(x[QS_PHI]) >= half_pi);
-    for (k = 0; k < QS_W; ++k)
-        status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
-                    : (qs_lane_mask_get(tilt, k) ? QS_DOMAIN_TILT : QS_OK);
-}
-
 /* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's qs_sim_step_winds, flight
  * by flight). */
 static void winds_of_step(const lane_flight *f, int count, const int active[QS_W], qs_real t,
@@ -172,7 +159,7 @@ static void plant_status(const lane_plant *pl, const qs_lane *x, int status[QS_W
 {
     int k;
     if (!pl->rigid) {
-        domain_status(x, status);
+        qs_lane_paper_status(x, status);
         return;
     }
     qs_lane_rigid_body_status(x, pl->body.n_rotors, pl->body.speed_min, pl->body.speed_max,

@@ -221,8 +221,8 @@ static inline void qs_lane_scatter(qs_lane v, void *base, size_t stride, int cou
 }
 
 /* The lanes where some of x[0 .. n) is not finite: v * 0 is 0 for a finite v and NaN for an
- * infinite or NaN one, so one test of the sum covers them (sim_internal.h's qs_any_nonfinite,
- * lane by lane). */
+ * infinite or NaN one, so one test of the sum covers them (at one lane: 1 when some value is not
+ * finite). */
 static inline qs_lane_mask qs_lane_nonfinite(const qs_lane *x, int n)
 {
     qs_lane probe = qs_lane_splat(0);

@@ -2,6 +2,7 @@
  * either plant, the paper's model of eq. (1) (paper_plant.c) or the rigid-body multirotor
  * (rigid_body.c), so that the loop, RK4, recording and metrics do not care which one flies. */
 #include "sim_internal.h"
+#include "../lanes/paper_plant_lane.h"
 #include "../lanes/rigid_body_lane.h"
 
 static int is_rigid(const qs_scenario *sc)
@@ -55,6 +56,15 @@ int qs_plant_after_step(const qs_scenario *sc, qs_real *x)
 
 /* The paper's 12-state of a state: the paper's state itself, or the rigid body's position,
  * paper Euler angles, velocity and Euler-angle rates (written into buffer). */
+int qs_plant_status(const qs_scenario *sc, const qs_real *x)
+{
+    int status[1];
+    if (is_rigid(sc))
+        return qs_rigid_body_status(&sc->vehicle, x);
+    qs_lane_paper_status(x, status);   /* lanes/paper_plant_lane.h at one lane */
+    return status[0];
+}
+
 const qs_real *qs_plant_paper_state(const qs_scenario *sc, const qs_real *x, qs_real buffer[12])
 {
     qs_real R[9];

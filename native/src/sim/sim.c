@@ -387,7 +387,7 @@ int qs_simulate_ticks(const qs_scenario *sc, qs_record *records, size_t capacity
         if (i > 0 && sc->reference.kind != QS_REFERENCE_SETPOINT)   /* a set-point is constant */
             qs_reference_eval(&sc->reference, t, &sp);
         if (status == QS_OK)   /* the state's own domain first, then the last step's drift */
-            status = qs_plant_status(sc, x, paper);
+            status = qs_plant_status(sc, x);
         if (status == QS_OK)
             status = drift;
         if (status == QS_OK && i % (size_t)sim->substeps == 0) {

@@ -54,35 +54,15 @@ static inline int qs_plant_state_size(const qs_scenario *sc)
 
 void qs_plant_initial_state(const qs_scenario *sc, qs_real *x);
 int qs_plant_after_step(const qs_scenario *sc, qs_real *x);
-/* 0 when every value is finite: v * 0 is 0 for a finite v and NaN for an infinite or NaN one,
- * so one test covers the sum. */
-static inline int qs_any_nonfinite(const qs_real *x, int n)
-{
-    qs_real probe = 0;
-    int i;
-    for (i = 0; i < n; ++i)
-        probe += x[i] * 0;
-    return probe - probe != 0;
-}
-
 /* The rigid body's domain: every state finite, rotor speeds within their limits (they cannot
  * leave them under the clipped first-order lag, so leaving them means the integration failed),
  * and RotorPy's out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s (rigid_body.c: the lane
  * check of lanes/rigid_body_lane.h at one lane). */
 int qs_rigid_body_status(const qs_rigid_body_params *p, const qs_real *x);
 
-/* The domain of the model: every state finite; the paper's plant |theta|, |phi| < pi/2; the
- * rigid body's limits above. */
-static inline int qs_plant_status(const qs_scenario *sc, const qs_real *x, const qs_real paper[12])
-{
-    if (sc->plant_model == QS_PLANT_RIGID_BODY)
-        return qs_rigid_body_status(&sc->vehicle, x);
-    if (qs_any_nonfinite(x, QS_NSTATE))
-        return QS_DOMAIN_NONFINITE;
-    if (QS_FABS(paper[QS_THETA]) >= QS_PI / 2 || QS_FABS(paper[QS_PHI]) >= QS_PI / 2)
-        return QS_DOMAIN_TILT;
-    return QS_OK;
-}
+/* The domain of the model (plant.c): every state finite; the paper's plant |theta|, |phi| < pi/2;
+ * the rigid body's limits above. */
+int qs_plant_status(const qs_scenario *sc, const qs_real *x);
 
 const qs_real *qs_plant_paper_state(const qs_scenario *sc, const qs_real *x, qs_real buffer[12]);
 const qs_real *qs_plant_velocity(const qs_scenario *sc, const qs_real *x);

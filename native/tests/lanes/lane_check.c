@@ -426,7 +426,7 @@ static int check_rigid_body_steps(long *checks)
                                  w[2][k], x[k]);
                 drift = qs_plant_after_step(&scenario, x[k]);
                 failed += (drift == QS_OK) != qs_lane_mask_get(within, k);
-                failed += status[k] != qs_plant_status(&scenario, x[k], NULL);
+                failed += status[k] != qs_plant_status(&scenario, x[k]);
                 *checks += 2;
             }
             failed += compare_lanes(xl, x[0], QS_RB_ROTOR + n, QS_RB_MAX_STATE, "RK4 state", step,
@@ -476,7 +476,7 @@ static int check_rigid_body_domain(long *checks)
         qs_lane_rigid_body_status(xl, n, p.speed_min, p.speed_max, status);
         for (k = 0; k < QS_W; ++k) {
             scenario.vehicle = v[k];
-            failed += status[k] != qs_plant_status(&scenario, x[k], NULL);
+            failed += status[k] != qs_plant_status(&scenario, x[k]);
             ++*checks;
         }
     }
