@@ -213,7 +213,8 @@ typedef struct {
 } lane_laws;
 
 /* Whether the group's controller runs over lanes: every controller on either plant does (the
- * group shares the law's form and, on the rigid body, the mixer's rule: qs_lanes_group_fits). */
+ * group shares the law's form and, on the rigid body, the mixer's rule: qs_lanes_group_fits); a
+ * kind that is none of them ticks per flight, where qs_controller_update reports it. */
 static int laws_in_lanes(const qs_scenario *sc)
 {
     const int kind = sc->controller.kind;
