@@ -21,6 +21,19 @@ static inline void qs_lane_euler_from_rotation(const qs_lane R[9], qs_lane euler
     euler[2] = qs_lane_atan2(-R[1], R[4]);
 }
 
+/* The diagnostics of a geometric controller (PID, STA): zeros but the Euler angles theta, phi of
+ * its desired rotation (flight_internal.h's qs_diag_desired_attitude, lane by lane). */
+static inline void qs_lane_diag_desired_attitude(const qs_lane R_des[9], qs_lane diag[12])
+{
+    qs_lane euler_des[3];
+    int i;
+    for (i = 0; i < 12; ++i)
+        diag[i] = qs_lane_splat(0);
+    qs_lane_euler_from_rotation(R_des, euler_des);
+    diag[QS_DIAG_THETA_D] = euler_des[0];
+    diag[QS_DIAG_PHI_D] = euler_des[1];
+}
+
 /* The sines and cosines of theta and phi that W needs. */
 typedef struct {
     qs_lane st, ct, sph, cph;

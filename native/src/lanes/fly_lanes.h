@@ -300,6 +300,26 @@ static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
+/* A flight's command of a tick that went well (sim.c's qs_sim_control_tick_seen): the held command
+ * in the paper's units and the plant's input, which on the rigid body (rigid) is the rotor
+ * speeds, with the body moment and whether the mixer saturated. */
+static void hold_command(const lane_laws *laws, lane_flight *fk, int k, int rigid, int n_rotors)
+{
+    int i;
+    for (i = 0; i < 4; ++i)
+        fk->held.input[i] = qs_lane_get(laws->input[i], k);
+    if (rigid) {
+        for (i = 0; i < n_rotors; ++i)
+            fk->input[i] = qs_lane_get(laws->speed[i], k);
+        for (i = 0; i < 3; ++i)
+            fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
+        fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+    } else {
+        for (i = 0; i < 4; ++i)
+            fk->input[i] = fk->held.input[i];
+    }
+}
+
 /* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
  * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
  * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
@@ -344,18 +364,7 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
         if ((sta || pid) && want_diag)
             for (i = 0; i < 12; ++i)
                 fk->held.diag[i] = qs_lane_get(diag[i], k);
-        for (i = 0; i < 4; ++i)
-            fk->held.input[i] = qs_lane_get(laws->input[i], k);
-        if (truth) {
-            for (i = 0; i < n_rotors; ++i)
-                fk->input[i] = qs_lane_get(laws->speed[i], k);
-            for (i = 0; i < 3; ++i)
-                fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
-            fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
-        } else {
-            for (i = 0; i < 4; ++i)
-                fk->input[i] = fk->held.input[i];
-        }
+        hold_command(laws, fk, k, truth != NULL, n_rotors);
         if (qs_lane_mask_get(nonfinite, k))
             fk->status = QS_DOMAIN_NONFINITE;
         fk->metrics.tracking.ticks += 1;
@@ -413,18 +422,7 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
             fk->status = status[k];
         }
         if (fk->status == QS_OK) {
-            for (j = 0; j < 4; ++j)
-                fk->held.input[j] = qs_lane_get(laws->input[j], k);
-            if (truth) {
-                for (j = 0; j < n_rotors; ++j)
-                    fk->input[j] = qs_lane_get(laws->speed[j], k);
-                for (j = 0; j < 3; ++j)
-                    fk->held.moment[j] = qs_lane_get(laws->moment[j], k);
-                fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
-            } else {
-                for (j = 0; j < 4; ++j)
-                    fk->input[j] = fk->held.input[j];
-            }
+            hold_command(laws, fk, k, truth != NULL, n_rotors);
             if (qs_lane_mask_get(nonfinite, k))
                 fk->status = QS_DOMAIN_NONFINITE;
         }

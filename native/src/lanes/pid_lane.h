@@ -447,14 +447,8 @@ static inline void qs_lane_pid_update(const qs_lane_pid_params *p,
     out->thrust = thrust;
     QS_PID_RATE_CONTROL(p, model, memory, first, dt, rate_sp, m->body_rate, out->torque);
 
-    if (diag) {   /* qs_diag_desired_attitude */
-        qs_lane euler_des[3];
-        for (i = 0; i < 12; ++i)
-            diag[i] = qs_lane_splat(0);
-        qs_lane_euler_from_rotation(R_d, euler_des);
-        diag[QS_DIAG_THETA_D] = euler_des[0];
-        diag[QS_DIAG_PHI_D] = euler_des[1];
-    }
+    if (diag)
+        qs_lane_diag_desired_attitude(R_d, diag);
 }
 
 #endif /* QUADSMC_PID_LANE_H */

@@ -97,12 +97,7 @@ static inline void qs_lane_sta_update(const qs_lane_sta_params *p,
     qs_lane_euler_moment(model->inertia, w, alpha, out->torque);
 
     if (diag) {   /* qs_diag_desired_attitude, then the sliding variables */
-        qs_lane euler_des[3];
-        for (i = 0; i < 12; ++i)
-            diag[i] = qs_lane_splat(0);
-        qs_lane_euler_from_rotation(R_des, euler_des);
-        diag[QS_DIAG_THETA_D] = euler_des[0];
-        diag[QS_DIAG_PHI_D] = euler_des[1];
+        qs_lane_diag_desired_attitude(R_des, diag);
         diag[QS_DIAG_S_X] = s_p[0];
         diag[QS_DIAG_S_Y] = s_p[1];
         diag[QS_DIAG_S_PSI] = s_R[2];
