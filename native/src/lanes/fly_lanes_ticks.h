@@ -1,0 +1,246 @@
+/* fly_lanes_ticks.h - the batch kernel's control ticks (fly_lanes.h): the group's controller over
+ * lanes (paper_laws_lane.h, se3_lane.h, pid_lane.h, sta_lane.h, mixer_lane.h) with its set-points
+ * (reference_lane.h), what each flight sees, and each flight's held command after the tick, as
+ * sim.c's qs_sim_control_tick_seen does for one flight. Compiled once per ISA level with the
+ * kernel. */
+#ifndef QUADSMC_FLY_LANES_TICKS_H
+#define QUADSMC_FLY_LANES_TICKS_H
+
+#include "fly_lanes_flight.h"
+#include "mixer_lane.h"
+#include "paper_laws_lane.h"
+#include "paper_plant_lane.h"
+#include "pid_lane.h"
+#include "reference_lane.h"
+#include "se3_lane.h"
+#include "sta_lane.h"
+
+/* The controller of a group over lanes: the paper's laws on either plant
+ * (lanes/paper_laws_lane.h), or SE(3), the PX4 cascade or the super-twisting controller on the
+ * rigid body (lanes/se3_lane.h, pid_lane.h, sta_lane.h), with the mixer there (mixer_lane.h). */
+typedef struct {
+    qs_lane_law_params params;
+    qs_lane_law_memory memory;
+    qs_lane_se3_params se3;
+    qs_lane_sta_params sta;
+    qs_lane sta_position[3], sta_attitude[3];   /* the super-twisting integrals v */
+    qs_lane_pid_params pid;
+    qs_lane_pid_memory pid_memory;              /* qs_pid_reset: all zero */
+    qs_lane_vehicle_model model;
+    qs_lane_mixer mixer;
+    qs_lane_reference reference;
+    int reference_in_lanes;   /* the group's reference is evaluated over lanes into sp */
+    qs_lane_setpoint sp;
+    qs_lane input[4];    /* the command of the last tick in the paper's units (the paper plant's
+                            input; the metrics' and records' command), lane by lane (the lanes
+                            that left the domain at it hold unread values) */
+    qs_lane moment[3];   /* the rigid body: the body moment of the last tick */
+    qs_lane speed[8];    /* the rigid body: the rotor-speed commands of the last tick */
+    qs_lane_mask saturated;
+} lane_laws;
+
+/* Whether the group's controller runs over lanes: every controller on either plant does (the
+ * group shares the law's form and, on the rigid body, the mixer's rule: qs_lanes_group_fits); a
+ * kind that is none of them ticks per flight, where qs_controller_update reports it. */
+static int laws_in_lanes(const qs_scenario *sc)
+{
+    const int kind = sc->controller.kind;
+    return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC || kind == QS_CONTROLLER_SE3
+           || kind == QS_CONTROLLER_STA || kind == QS_CONTROLLER_PID;
+}
+
+static void laws_init(lane_laws *laws, const lane_flight *f)
+{
+    int k;
+    memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
+    laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
+    for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
+        const qs_controller_params *ctl = &f[k].sc->controller;
+        if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA
+            || ctl->kind == QS_CONTROLLER_PID) {
+            qs_lane_se3_params_put(&laws->se3, k, &ctl->se3);
+            qs_lane_sta_params_put(&laws->sta, k, &ctl->sta);
+            qs_lane_pid_params_put(&laws->pid, k, &ctl->pid);
+        } else {
+            qs_lane_law_params_put(&laws->params, k, ctl);
+        }
+        qs_lane_reference_put(&laws->reference, k, &f[k].sc->reference);
+        qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);   /* the moments' inertia */
+        qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);           /* no rotors: the paper's */
+        qs_lane_setpoint_put(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
+    }
+}
+
+/* What the flights still flying see at a tick (sim.c's qs_sim_measure): the ideal measurement,
+ * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
+ * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
+ * qs_sim_sense on the flight's own state. */
+static void tick_measurement(lane_flight *f, int count, const int active[QS_W], const qs_lane *x,
+                             int n_state, const qs_lane_measurement *truth, qs_real t,
+                             qs_lane_measurement *m)
+{
+    const int per_flight = f[0].sc->controller.wants_specific_force;
+    int k;
+    if (truth)
+        *m = *truth;
+    else
+        qs_lane_paper_measure(x, qs_controller_reads_rotation(f[0].sc->controller.kind), m);
+    for (k = 0; k < count; ++k) {
+        qs_measurement ideal, noisy;
+        qs_real xk[QS_PLANT_MAX_STATE];
+        if (!active[k] || f[k].status != QS_OK || (!per_flight && !f[k].sensor.any))
+            continue;
+        state_of_lane(x, n_state, k, xk);
+        if (truth) {
+            qs_lane_measurement_get(truth, k, &ideal);
+            qs_lane_measurement_put(m, k, qs_sim_sense(f[k].sc, &f[k].sensor, t, xk, f[k].input,
+                                                       &f[k].wind, &ideal, &noisy));
+        } else {
+            qs_lane_measurement_put(m, k, qs_sim_measure(f[k].sc, &f[k].sensor, t, xk,
+                                                         f[k].input, &f[k].wind, &ideal, &noisy));
+        }
+    }
+}
+
+/* The set-points of a tick into the controller's lanes (a set-point's were put once, a reference
+ * over lanes is there already). */
+static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
+                           const int active[QS_W])
+{
+    int k;
+    for (k = 0; k < count && !laws->reference_in_lanes; ++k)
+        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+            qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
+}
+/* A flight's command of a tick that went well (sim.c's qs_sim_control_tick_seen): the held command
+ * in the paper's units and the plant's input, which on the rigid body (rigid) is the rotor
+ * speeds, with the body moment and whether the mixer saturated. */
+static void hold_command(const lane_laws *laws, lane_flight *fk, int k, int rigid, int n_rotors)
+{
+    int i;
+    for (i = 0; i < 4; ++i)
+        fk->held.input[i] = qs_lane_get(laws->input[i], k);
+    if (rigid) {
+        for (i = 0; i < n_rotors; ++i)
+            fk->input[i] = qs_lane_get(laws->speed[i], k);
+        for (i = 0; i < 3; ++i)
+            fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
+        fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
+    } else {
+        for (i = 0; i < 4; ++i)
+            fk->input[i] = fk->held.input[i];
+    }
+}
+
+/* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
+ * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
+ * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
+ * NULL), the mixer over lanes; then per flight the held command and diagnostics, the plant input
+ * and its finiteness. */
+static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                        const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                        int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
+{
+    const qs_controller_params *ctl = &f[0].sc->controller;
+    const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
+    qs_lane_measurement m;
+    qs_lane_command command;
+    qs_lane_mask nonfinite;
+    qs_lane diag[12];
+    int i, k;
+    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_setpoints(laws, f, count, active);
+    if (sta)
+        qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
+                           laws->sta_attitude, &command, want_diag ? diag : NULL);
+    else if (pid)   /* first: the group's first tick (its flights start together) */
+        qs_lane_pid_update(&laws->pid, &laws->model, &laws->mixer, &laws->pid_memory, first, dt,
+                           &m, &laws->sp, &command, want_diag ? diag : NULL);
+    else
+        qs_lane_se3_update(&laws->se3, &laws->model, &m, &laws->sp, &command);
+    for (i = 0; i < 3; ++i)
+        laws->moment[i] = command.torque[i];
+    laws->input[QS_U] = command.thrust;   /* qs_command_to_paper_input of a body moment */
+    qs_lane_euler_accel_from_moment(laws->model.inertia, m.euler, m.euler_rate, laws->moment,
+                                    &laws->input[QS_TAU_THETA]);
+    nonfinite = qs_lane_nonfinite(laws->input, 4);
+    if (truth) {   /* qs_command_to_rotor_speeds of a body moment */
+        laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
+                                                 laws->speed);
+        nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
+    }
+    for (k = 0; k < count; ++k) {   /* SE(3) keeps no diagnostics: held.diag stays zero */
+        lane_flight *fk = &f[k];
+        if (!active[k] || fk->status != QS_OK)
+            continue;
+        if ((sta || pid) && want_diag)
+            for (i = 0; i < 12; ++i)
+                fk->held.diag[i] = qs_lane_get(diag[i], k);
+        hold_command(laws, fk, k, truth != NULL, n_rotors);
+        if (qs_lane_mask_get(nonfinite, k))
+            fk->status = QS_DOMAIN_NONFINITE;
+        fk->metrics.tracking.ticks += 1;
+        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
+    }
+}
+
+/* One control tick of the paper's laws for the flights still flying (sim.c's
+ * qs_sim_control_tick_seen): what each flight sees (tick_measurement), the domain check of
+ * qs_controller_update_split, the law over lanes and, on the rigid body, the body moment of its
+ * Euler-angle accelerations and the mixer over lanes (qs_command_to_rotor_speeds); then per flight
+ * the held command and diagnostics, the plant input and its finiteness. */
+static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                      const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                      int n_rotors, qs_real t, qs_real dt, int want_diag)
+{
+    const qs_controller_params *ctl = &f[0].sc->controller;
+    qs_lane_measurement m;
+    qs_lane_command command;
+    qs_lane diag[12];
+    qs_lane_mask tilt, nonfinite;
+    int status[QS_W], k;
+    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_setpoints(laws, f, count, active);
+    tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
+    if (ctl->kind == QS_CONTROLLER_FTSMC)
+        qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, want_diag,
+                             &command, diag, status);
+    else
+        qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, &command,
+                             diag, status);
+    laws->input[QS_U] = command.thrust;
+    laws->input[QS_TAU_THETA] = command.torque[0];
+    laws->input[QS_TAU_PHI] = command.torque[1];
+    laws->input[QS_TAU_PSI] = command.torque[2];
+    nonfinite = qs_lane_nonfinite(laws->input, 4);   /* sim.c's input check */
+    if (truth) {   /* the rigid body: the moment, the mixer, and the rotor speeds' check first */
+        qs_lane_moment_from_euler_accel(laws->model.inertia, m.euler, m.euler_rate,
+                                        command.torque, laws->moment);
+        laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
+                                                 laws->speed);
+        nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
+    }
+    for (k = 0; k < count; ++k) {
+        lane_flight *fk = &f[k];
+        int j;
+        if (!active[k] || fk->status != QS_OK)
+            continue;
+        if (qs_lane_mask_get(tilt, k)) {
+            fk->status = QS_DOMAIN_TILT;
+        } else {
+            if (want_diag)
+                for (j = 0; j < 12; ++j)
+                    fk->held.diag[j] = qs_lane_get(diag[j], k);
+            fk->status = status[k];
+        }
+        if (fk->status == QS_OK) {
+            hold_command(laws, fk, k, truth != NULL, n_rotors);
+            if (qs_lane_mask_get(nonfinite, k))
+                fk->status = QS_DOMAIN_NONFINITE;
+        }
+        fk->metrics.tracking.ticks += 1;
+        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
+    }
+}
+
+#endif /* QUADSMC_FLY_LANES_TICKS_H */
