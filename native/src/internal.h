@@ -119,32 +119,9 @@ static inline qs_real qs_wrap_pi(qs_real a)
 
 /* --- 3-vectors and 3x3 matrices (row-major), for the attitude kinematics and the rigid body --- */
 
-/* c = a x b (c may not alias a or b) */
-static inline void qs_cross3(const qs_real a[3], const qs_real b[3], qs_real c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-/* y = A x (y may not alias x) */
-static inline void qs_mat3_vec(const qs_real A[9], const qs_real x[3], qs_real y[3])
-{
-    y[0] = A[0] * x[0] + A[1] * x[1] + A[2] * x[2];
-    y[1] = A[3] * x[0] + A[4] * x[1] + A[5] * x[2];
-    y[2] = A[6] * x[0] + A[7] * x[1] + A[8] * x[2];
-}
-
-/* y = A^T x (y may not alias x) */
-static inline void qs_mat3_transpose_vec(const qs_real A[9], const qs_real x[3], qs_real y[3])
-{
-    y[0] = A[0] * x[0] + A[3] * x[1] + A[6] * x[2];
-    y[1] = A[1] * x[0] + A[4] * x[1] + A[7] * x[2];
-    y[2] = A[2] * x[0] + A[5] * x[1] + A[8] * x[2];
-}
-
 /* A^-1 by the adjugate, A^-1 = adj(A) / det(A); returns det(A) (the inverse is not written when
- * it is 0). */
+ * it is 0). The vector products are attitude_lane.h's (qs_lane_cross3, qs_lane_mat3_vec, ...),
+ * which scalar code calls at one lane. */
 static inline qs_real qs_mat3_inverse(const qs_real A[9], qs_real inverse[9])
 {
     const qs_real c00 = A[4] * A[8] - A[5] * A[7];

@@ -1,9 +1,9 @@
 /* attitude_lane.h - the rotations of the Euler angles and of a quaternion and the 3-vector and
  * 3x3 products, written once over qs_lane (lane.h): flight/attitude.c's qs_rotation_from_euler
  * and qs_rotation_from_quaternion are this at one lane, the paper's laws (paper_laws_lane.h) and
- * the rigid body's lane step (rigid_body_lane.h) run it at W lanes. The products are those of
- * internal.h (qs_cross3, qs_mat3_vec, qs_mat3_transpose_vec, qs_mat3_inverse) in the same order
- * of operations, so that a lane gives their bits (the Euler angles' maps: euler_lane.h). */
+ * the rigid body's lane step (rigid_body_lane.h) run it at W lanes. The 3-vector and 3x3
+ * products serve the scalar code too, at one lane; the inverse matches internal.h's
+ * qs_mat3_inverse in its operations (the Euler angles' maps: euler_lane.h). */
 #ifndef QUADSMC_ATTITUDE_LANE_H
 #define QUADSMC_ATTITUDE_LANE_H
 
@@ -79,7 +79,7 @@ static inline void qs_lane_mat3_transpose_vec(const qs_lane A[9], const qs_lane 
  * in the same operations, except that a lane whose det is 0 gets adj(A) itself (the reciprocal
  * taken of 1, no division by zero) where the scalar writes nothing; callers select on det == 0.
  * (internal.h's is not this at one lane: it is compiled into the lane kernels too, where qs_lane
- * is a vector and it must stay scalar, as qs_cross3 and qs_mat3_vec beside the two above.) */
+ * is a vector and it must stay scalar; and it writes nothing for a singular A.) */
 static inline qs_lane qs_lane_mat3_inverse(const qs_lane A[9], qs_lane inverse[9])
 {
     const qs_lane c00 = A[4] * A[8] - A[5] * A[7];

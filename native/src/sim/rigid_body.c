@@ -62,7 +62,7 @@ void qs_rigid_body_specific_force(const qs_rigid_body_params *p, const qs_real *
     qs_rotation_from_quaternion(state + QS_RB_Q, R);
     body_wrench(p, state, R, wind, F, M);
     if (gamma)
-        qs_mat3_transpose_vec(R, gamma, gamma_body);
+        qs_lane_mat3_transpose_vec(R, gamma, gamma_body);   /* attitude_lane.h at one lane */
     else
         gamma_body[0] = gamma_body[1] = gamma_body[2] = 0;
     for (i = 0; i < 3; ++i)

@@ -1069,7 +1069,9 @@ static int check_se3(long *checks)
                 c1[2] = 0;
                 for (i = 0; i < 3; ++i)
                     b3[i] = norm2 > 0 ? Fk[i] / QS_SQRT(norm2) : ms[k].rotation[3 * i + 2];
-                qs_cross3(b3, c1, b2);
+                b2[0] = b3[1] * c1[2] - b3[2] * c1[1];   /* b3 x c1, as the fallback tests it */
+                b2[1] = b3[2] * c1[0] - b3[0] * c1[2];
+                b2[2] = b3[0] * c1[1] - b3[1] * c1[0];
                 zero_force += norm2 == 0;
                 parallel += !(QS_SQRT(b2[0] * b2[0] + b2[1] * b2[1] + b2[2] * b2[2])
                               > QS_SQRT(QS_EPSILON));
