@@ -39,18 +39,15 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     lane_stepper stepper;
     lane_plant plant;
     lane_laws laws;
-    const int lanes_law = laws_in_lanes(sc[0]);
     const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
                            || sc[0]->controller.kind == QS_CONTROLLER_STA
                            || sc[0]->controller.kind == QS_CONTROLLER_PID;
-    /* the group's reference over lanes (reference_lane.h: the group shares its kind), else per
-     * flight */
-    const int lane_reference = lanes_law && qs_lane_reference_covers(sc[0]->reference.kind);
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
     qs_lane input[8], gamma[3][6], wind[3][3];
     int any_records = 0, moving_reference = 0, any_wind = 0, any_gust = 0, wind_changed = 1;
+    int lane_reference;
     qs_lane x[QS_PLANT_MAX_STATE];
     int active[QS_W], status[QS_W], i, k, live = count;
     size_t step;
@@ -68,7 +65,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (k = 0; k < count; ++k) {
         lane_flight *fk = &f[k];
         qs_sim_summary_start(fk->summary);
-        qs_controller_reset(&fk->memory);
         qs_reference_eval(&fk->sc->reference, 0, &fk->sp);
         qs_sim_metrics_init(&fk->metrics, fk->sc, &fk->sp);
         qs_wind_init(&fk->wind, &fk->sc->wind, fk->sc->seed, fk->sc->sim.state0 + QS_X_DOT);
@@ -80,8 +76,10 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (i = 0; i < 12; ++i)
         paper_lanes[i] = qs_lane_splat(0);
     stepper_init(&stepper, f, count, h);
-    if (lanes_law)
-        laws_init(&laws, f);
+    laws_init(&laws, f);
+    /* the group's reference over lanes (reference_lane.h: the group shares its kind), else per
+     * flight */
+    lane_reference = laws.reference_in_lanes;
 
     for (k = 0; k < count; ++k) {
         any_records |= f[k].records != NULL;
@@ -94,17 +92,16 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (step = 0; step <= steps && live > 0; ++step) {
         const qs_real t = (qs_real)step * h;
         const int tick = step % substeps == 0;
-        const int lane_tick = lanes_law && tick;
-        /* what needs the flights one by one at this step: a record, a controller that ticks per
-         * flight, a reference to evaluate, or an exit */
-        int per_flight = (any_records && step % record_every == 0) || (tick && !lanes_law)
-                         || (moving_reference && !lane_reference && step > 0 && !lane_tick);
+        /* what needs the flights one by one at this step: a record, a reference to evaluate, or
+         * an exit */
+        int per_flight = (any_records && step % record_every == 0)
+                         || (moving_reference && !lane_reference && step > 0 && !tick);
         plant_status(&plant, x, status);
         if (lane_reference && moving_reference && step > 0)
             qs_lane_reference_eval(&laws.reference, t, &laws.sp);
         if (plant.rigid)
             rigid_measure(x, &truth, paper_lanes);
-        if (lane_tick) {   /* the statuses before the tick, then the tick over lanes */
+        if (tick) {   /* the statuses before the tick, then the tick over lanes */
             int want_diag = 0;
             for (k = 0; k < count; ++k) {
                 if (!active[k])
@@ -126,7 +123,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                           control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight; ++k)
-            per_flight = active[k] && (lane_tick ? f[k].status : status[k]) != QS_OK;
+            per_flight = active[k] && (tick ? f[k].status : status[k]) != QS_OK;
         for (k = 0; k < count && per_flight; ++k) {
             lane_flight *fk = &f[k];
             qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
@@ -140,31 +137,11 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             if (lane_reference && moving_reference)   /* for the record */
                 qs_lane_setpoint_get(&laws.sp, k, &fk->sp);
-            if (!lane_tick) {
+            if (!tick) {
                 if (step > 0 && !lane_reference
                     && fk->sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&fk->sc->reference, t, &fk->sp);
                 fk->status = status[k];
-            }
-            if (fk->status == QS_OK && tick && !lanes_law) {
-                const int want_diag = qs_sim_records_until_tick(fk->records, record_every, step,
-                                                                substeps);
-                if (plant.rigid) {   /* qs_sim_control_tick from the lanes' measurement */
-                    qs_measurement ideal, noisy;
-                    const qs_measurement *seen;
-                    qs_lane_measurement_get(&truth, k, &ideal);
-                    seen = qs_sim_sense(fk->sc, &fk->sensor, t, xk, fk->input, &fk->wind,
-                                        &ideal, &noisy);
-                    fk->status = qs_sim_control_tick_seen(fk->sc, &fk->memory, t, control_dt,
-                                                          seen, &fk->sp, want_diag, fk->input,
-                                                          &fk->held, NULL);
-                } else {
-                    fk->status = qs_sim_control_tick(fk->sc, &fk->memory, &fk->sensor, t,
-                                                     control_dt, xk, &fk->sp, &fk->wind,
-                                                     want_diag, fk->input, &fk->held, NULL);
-                }
-                fk->metrics.tracking.ticks += 1;
-                fk->metrics.tracking.saturated_ticks += fk->held.saturated;
             }
             if (fk->records && fk->n_records < capacity
                 && (step % record_every == 0 || fk->status != QS_OK)) {
@@ -181,39 +158,24 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 --live;
             }
         }
-        if (lanes_law && moving_reference && !lane_reference && !lane_tick)   /* for the metrics */
+        if (moving_reference && !lane_reference && !tick)   /* for the metrics */
             for (k = 0; k < count; ++k)
                 if (active[k])
                     qs_lane_setpoint_put(&laws.sp, k, &f[k].sp);
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
 #if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
-            qs_sim_metrics_update(&metrics, t, state, lanes_law ? &laws.sp : &f[0].sp,
-                                  f[0].held.input);
-#else
-            qs_lane position[3], yaw, command[4];
-            if (lanes_law) {   /* the tick's own lanes (a set-point's put once) */
-                for (i = 0; i < 3; ++i)
-                    position[i] = laws.sp.position[i];
-                yaw = laws.sp.yaw;
-                for (i = 0; i < 4; ++i)
-                    command[i] = laws.input[i];
-            } else {
-                for (i = 0; i < 3; ++i)
-                    position[i] = qs_lane_gather(&f[0].sp.position[i], sizeof f[0], count, 0);
-                yaw = qs_lane_gather(&f[0].sp.yaw, sizeof f[0], count, 0);
-                for (i = 0; i < 4; ++i)
-                    command[i] = qs_lane_gather(&f[0].held.input[i], sizeof f[0], count, 0);
-            }
-            qs_run_metrics_lanes_update(&metrics, t, state, position, yaw, command);
+            qs_sim_metrics_update(&metrics, t, state, &laws.sp, f[0].held.input);
+#else       /* the controller's lanes: its set-points and the command of its last tick */
+            qs_run_metrics_lanes_update(&metrics, t, state, laws.sp.position, laws.sp.yaw,
+                                        laws.input);
 #endif
         }
         if (step == steps || live == 0)
             break;
         if (tick)   /* the commands held until the next tick */
             for (i = 0; i < plant.n_input; ++i)
-                input[i] = lanes_law ? (plant.rigid ? laws.speed[i] : laws.input[i])
-                                     : qs_lane_gather(&f[0].input[i], sizeof f[0], count, 0);
+                input[i] = plant.rigid ? laws.speed[i] : laws.input[i];
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
         if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
             winds_of_step(f, count, active, t, h, wind);

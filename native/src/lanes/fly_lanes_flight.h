@@ -11,7 +11,6 @@
 /* What a group keeps per flight outside the lane vectors. */
 typedef struct {
     const qs_scenario *sc;
-    qs_controller_memory memory;
     qs_run_metrics metrics;
     qs_wind_state wind;
     qs_sensor_state sensor;

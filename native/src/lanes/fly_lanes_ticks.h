@@ -39,16 +39,6 @@ typedef struct {
     qs_lane_mask saturated;
 } lane_laws;
 
-/* Whether the group's controller runs over lanes: every controller on either plant does (the
- * group shares the law's form and, on the rigid body, the mixer's rule: qs_lanes_group_fits); a
- * kind that is none of them ticks per flight, where qs_controller_update reports it. */
-static int laws_in_lanes(const qs_scenario *sc)
-{
-    const int kind = sc->controller.kind;
-    return kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC || kind == QS_CONTROLLER_SE3
-           || kind == QS_CONTROLLER_STA || kind == QS_CONTROLLER_PID;
-}
-
 static void laws_init(lane_laws *laws, const lane_flight *f)
 {
     int k;
@@ -56,13 +46,19 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
     laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
         const qs_controller_params *ctl = &f[k].sc->controller;
-        if (ctl->kind == QS_CONTROLLER_SE3 || ctl->kind == QS_CONTROLLER_STA
-            || ctl->kind == QS_CONTROLLER_PID) {
+        switch (ctl->kind) {   /* the group's controller (qs_lanes_cover: one of these) */
+        case QS_CONTROLLER_SE3:
             qs_lane_se3_params_put(&laws->se3, k, &ctl->se3);
+            break;
+        case QS_CONTROLLER_STA:
             qs_lane_sta_params_put(&laws->sta, k, &ctl->sta);
+            break;
+        case QS_CONTROLLER_PID:
             qs_lane_pid_params_put(&laws->pid, k, &ctl->pid);
-        } else {
+            break;
+        default:   /* the paper's laws */
             qs_lane_law_params_put(&laws->params, k, ctl);
+            break;
         }
         qs_lane_reference_put(&laws->reference, k, &f[k].sc->reference);
         qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);   /* the moments' inertia */

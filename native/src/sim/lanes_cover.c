@@ -4,10 +4,16 @@
 #include "sim_internal.h"
 #include "../lanes/paper_laws_lane.h"
 
+/* Either plant, a valid configuration, and one of the five controllers, each of which runs over
+ * lanes (a kind that is none of them flies sim.c's loop, where qs_controller_update reports it). */
 int qs_lanes_cover(const qs_scenario *sc)
 {
+    const int kind = sc->controller.kind;
     return (sc->plant_model == QS_PLANT_PAPER || sc->plant_model == QS_PLANT_RIGID_BODY)
-           && qs_sim_config_valid(&sc->sim) && qs_plant_valid(sc);
+           && qs_sim_config_valid(&sc->sim) && qs_plant_valid(sc)
+           && (kind == QS_CONTROLLER_FTSMC || kind == QS_CONTROLLER_NTSMC
+               || kind == QS_CONTROLLER_SE3 || kind == QS_CONTROLLER_PID
+               || kind == QS_CONTROLLER_STA);
 }
 
 /* The same controller (of the same form for the paper's laws: the options the lanes keep as
