@@ -147,6 +147,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 && (step % record_every == 0 || fk->status != QS_OK)) {
                 qs_real w_now[3];
                 qs_wind_eval(&fk->wind, &fk->sc->wind, t, w_now);
+                held_of_lane(&laws, fk, k, plant.rigid, plant.n_input);
                 qs_sim_write_record(&fk->records[fk->n_records++], fk->sc, t, xk, paper,
                                     &fk->held, &fk->sp, w_now);
             }
@@ -165,7 +166,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
 #if QS_W == 1   /* the same update, out of line in sim.c: 4 % fewer instructions per step here */
-            qs_sim_metrics_update(&metrics, t, state, &laws.sp, f[0].held.input);
+            qs_sim_metrics_update(&metrics, t, state, &laws.sp, laws.held_input);
 #else       /* the controller's lanes: its set-points and the command of its last tick */
             qs_run_metrics_lanes_update(&metrics, t, state, laws.sp.position, laws.sp.yaw,
                                         laws.input);

@@ -37,11 +37,16 @@ typedef struct {
     qs_lane moment[3];   /* the rigid body: the body moment of the last tick */
     qs_lane speed[8];    /* the rigid body: the rotor-speed commands of the last tick */
     qs_lane_mask saturated;
+    /* what each flight holds from its last tick that went well (sim.c's qs_held_command and
+     * plant input, over lanes: hold_command), read per flight only where a flight needs it
+     * (held_of_lane) */
+    qs_lane held_input[4], held_moment[3], held_speed[8];
+    qs_lane_mask held_saturated;
 } lane_laws;
 
 static void laws_init(lane_laws *laws, const lane_flight *f)
 {
-    int k;
+    int i, k;
     memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
     laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
@@ -64,6 +69,46 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
         qs_lane_vehicle_model_put(&laws->model, k, &ctl->model);   /* the moments' inertia */
         qs_lane_mixer_put(&laws->mixer, k, &ctl->mixer);           /* no rotors: the paper's */
         qs_lane_setpoint_put(&laws->sp, k, &f[f[k].summary ? k : 0].sp);
+        for (i = 0; i < 8; ++i)   /* qs_sim_flight_start's plant input (the rest: zero) */
+            qs_lane_set(&laws->held_speed[i], k, f[k].input[i]);
+    }
+}
+
+/* The command of a tick that went well, at the lanes of `held` (sim.c's qs_sim_control_tick_seen,
+ * over lanes): the held command in the paper's units and the plant's input, which on the rigid
+ * body (rigid) is the rotor speeds, with the body moment and whether the mixer saturated. The
+ * other lanes keep what they hold. */
+static void hold_command(lane_laws *laws, qs_lane_mask held, int rigid, int n_rotors)
+{
+    int i;
+    for (i = 0; i < 4; ++i)
+        laws->held_input[i] = qs_lane_select(held, laws->input[i], laws->held_input[i]);
+    if (!rigid)   /* the paper plant's input is the held command; it never saturates */
+        return;
+    for (i = 0; i < n_rotors; ++i)
+        laws->held_speed[i] = qs_lane_select(held, laws->speed[i], laws->held_speed[i]);
+    for (i = 0; i < 3; ++i)
+        laws->held_moment[i] = qs_lane_select(held, laws->moment[i], laws->held_moment[i]);
+    laws->held_saturated = (held & laws->saturated)
+                           | (qs_lane_mask_not(held) & laws->held_saturated);
+}
+
+/* Flight k's held command and plant input (qs_held_command, sim.c's plant_input) from the lanes
+ * (its diagnostics are kept per flight already). */
+static void held_of_lane(const lane_laws *laws, lane_flight *fk, int k, int rigid, int n_rotors)
+{
+    int i;
+    for (i = 0; i < 4; ++i)
+        fk->held.input[i] = qs_lane_get(laws->held_input[i], k);
+    if (rigid) {
+        for (i = 0; i < n_rotors; ++i)
+            fk->input[i] = qs_lane_get(laws->held_speed[i], k);
+        for (i = 0; i < 3; ++i)
+            fk->held.moment[i] = qs_lane_get(laws->held_moment[i], k);
+        fk->held.saturated = qs_lane_mask_get(laws->held_saturated, k);
+    } else {
+        for (i = 0; i < 4; ++i)
+            fk->input[i] = fk->held.input[i];
     }
 }
 
@@ -71,8 +116,9 @@ static void laws_init(lane_laws *laws, const lane_flight *f)
  * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
  * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
  * qs_sim_sense on the flight's own state. */
-static void tick_measurement(lane_flight *f, int count, const int active[QS_W], const qs_lane *x,
-                             int n_state, const qs_lane_measurement *truth, qs_real t,
+static void tick_measurement(const lane_laws *laws, lane_flight *f, int count,
+                             const int active[QS_W], const qs_lane *x, int n_state, int n_rotors,
+                             const qs_lane_measurement *truth, qs_real t,
                              qs_lane_measurement *m)
 {
     const int per_flight = f[0].sc->controller.wants_specific_force;
@@ -87,6 +133,7 @@ static void tick_measurement(lane_flight *f, int count, const int active[QS_W], 
         if (!active[k] || f[k].status != QS_OK || (!per_flight && !f[k].sensor.any))
             continue;
         state_of_lane(x, n_state, k, xk);
+        held_of_lane(laws, &f[k], k, truth != NULL, n_rotors);   /* the plant input it reads */
         if (truth) {
             qs_lane_measurement_get(truth, k, &ideal);
             qs_lane_measurement_put(m, k, qs_sim_sense(f[k].sc, &f[k].sensor, t, xk, f[k].input,
@@ -108,26 +155,6 @@ static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
         if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
-/* A flight's command of a tick that went well (sim.c's qs_sim_control_tick_seen): the held command
- * in the paper's units and the plant's input, which on the rigid body (rigid) is the rotor
- * speeds, with the body moment and whether the mixer saturated. */
-static void hold_command(const lane_laws *laws, lane_flight *fk, int k, int rigid, int n_rotors)
-{
-    int i;
-    for (i = 0; i < 4; ++i)
-        fk->held.input[i] = qs_lane_get(laws->input[i], k);
-    if (rigid) {
-        for (i = 0; i < n_rotors; ++i)
-            fk->input[i] = qs_lane_get(laws->speed[i], k);
-        for (i = 0; i < 3; ++i)
-            fk->held.moment[i] = qs_lane_get(laws->moment[i], k);
-        fk->held.saturated = qs_lane_mask_get(laws->saturated, k);
-    } else {
-        for (i = 0; i < 4; ++i)
-            fk->input[i] = fk->held.input[i];
-    }
-}
-
 /* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
  * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
  * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
@@ -141,10 +168,10 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
     const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
     qs_lane_measurement m;
     qs_lane_command command;
-    qs_lane_mask nonfinite;
+    qs_lane_mask nonfinite, held = qs_lane_splat(0) != 0;   /* none yet */
     qs_lane diag[12];
     int i, k;
-    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
     tick_setpoints(laws, f, count, active);
     if (sta)
         qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
@@ -172,12 +199,16 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
         if ((sta || pid) && want_diag)
             for (i = 0; i < 12; ++i)
                 fk->held.diag[i] = qs_lane_get(diag[i], k);
-        hold_command(laws, fk, k, truth != NULL, n_rotors);
+        qs_lane_mask_set(&held, k, 1);
         if (qs_lane_mask_get(nonfinite, k))
             fk->status = QS_DOMAIN_NONFINITE;
-        fk->metrics.tracking.ticks += 1;
-        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
     }
+    hold_command(laws, held, truth != NULL, n_rotors);
+    for (k = 0; k < count; ++k)
+        if (qs_lane_mask_get(held, k)) {
+            f[k].metrics.tracking.ticks += 1;
+            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
+        }
 }
 
 /* One control tick of the paper's laws for the flights still flying (sim.c's
@@ -193,9 +224,9 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
-    qs_lane_mask tilt, nonfinite;
+    qs_lane_mask tilt, nonfinite, held = qs_lane_splat(0) != 0, ticked = held;   /* none yet */
     int status[QS_W], k;
-    tick_measurement(f, count, active, x, n_state, truth, t, &m);
+    tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
     tick_setpoints(laws, f, count, active);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
@@ -230,13 +261,18 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
             fk->status = status[k];
         }
         if (fk->status == QS_OK) {
-            hold_command(laws, fk, k, truth != NULL, n_rotors);
+            qs_lane_mask_set(&held, k, 1);
             if (qs_lane_mask_get(nonfinite, k))
                 fk->status = QS_DOMAIN_NONFINITE;
         }
-        fk->metrics.tracking.ticks += 1;
-        fk->metrics.tracking.saturated_ticks += fk->held.saturated;
+        qs_lane_mask_set(&ticked, k, 1);
     }
+    hold_command(laws, held, truth != NULL, n_rotors);
+    for (k = 0; k < count; ++k)
+        if (qs_lane_mask_get(ticked, k)) {
+            f[k].metrics.tracking.ticks += 1;
+            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
+        }
 }
 
 #endif /* QUADSMC_FLY_LANES_TICKS_H */

@@ -101,6 +101,13 @@ static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
     return mask != 0;
 }
 
+/* lane `lane` of the mask set (on not 0) or cleared */
+static inline void qs_lane_mask_set(qs_lane_mask *mask, int lane, int on)
+{
+    (void)lane;
+    *mask = on != 0;
+}
+
 /* the mask's complement (a mask of one lane is 0 or 1, so not ~) */
 static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
 {
@@ -186,6 +193,11 @@ static inline int qs_lane_any(qs_lane_mask mask)
 static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
 {
     return mask[lane] != 0;
+}
+
+static inline void qs_lane_mask_set(qs_lane_mask *mask, int lane, int on)
+{
+    (*mask)[lane] = on ? -1 : 0;
 }
 
 static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
