@@ -96,7 +96,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
          * an exit */
         int per_flight = (any_records && step % record_every == 0)
                          || (moving_reference && !lane_reference && step > 0 && !tick);
-        plant_status(&plant, x, status);
+        const int outside = plant_status(&plant, x, status);   /* 0: every lane in the domain */
+        int tick_failed = 0;
         if (lane_reference && moving_reference && step > 0)
             qs_lane_reference_eval(&laws.reference, t, &laws.sp);
         if (plant.rigid)
@@ -116,13 +117,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             const qs_lane_measurement *seen = plant.rigid ? &truth : NULL;
             if (moment_law)
-                moment_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
+                tick_failed = moment_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
                             control_dt, step == 0, want_diag);
             else
-                laws_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
+                tick_failed = laws_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
                           control_dt, want_diag);
         }
-        for (k = 0; k < count && !per_flight; ++k)
+        for (k = 0; k < count && !per_flight && (outside || tick_failed); ++k)
             per_flight = active[k] && (tick ? f[k].status : status[k]) != QS_OK;
         for (k = 0; k < count && per_flight; ++k) {
             lane_flight *fk = &f[k];

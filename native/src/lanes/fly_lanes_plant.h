@@ -77,7 +77,7 @@ typedef struct {
     qs_plant_lanes paper;
     qs_rigid_body_params vehicles[QS_W];
     qs_rigid_body_lanes body;
-    int drift[QS_W];
+    int drift[QS_W], drifted;   /* drifted: some lane's drift is not QS_OK */
 } lane_plant;
 
 /* The plant of the group f[0 .. QS_W) (lanes from count on repeat the first flight) and every
@@ -91,6 +91,7 @@ static void plant_init(lane_plant *pl, lane_flight f[QS_W], qs_lane *x)
     pl->n_state = qs_plant_state_size(first);
     pl->n_input = pl->rigid ? first->vehicle.rotors.n_rotors : 4;
     pl->velocity = pl->rigid ? QS_RB_V : QS_X_DOT;
+    pl->drifted = 0;
     for (i = 0; i < QS_PLANT_MAX_STATE; ++i)
         x[i] = qs_lane_splat(0);
     for (k = 0; k < QS_W; ++k) {
@@ -110,19 +111,20 @@ static void plant_init(lane_plant *pl, lane_flight f[QS_W], qs_lane *x)
 }
 
 /* qs_plant_status at every lane, then the last step's drift where the state is in the domain
- * (sim.c's order). */
-static void plant_status(const lane_plant *pl, const qs_lane *x, int status[QS_W])
+ * (sim.c's order). Returns 1 when some lane is not QS_OK. */
+static int plant_status(const lane_plant *pl, const qs_lane *x, int status[QS_W])
 {
-    int k;
-    if (!pl->rigid) {
-        qs_lane_paper_status(x, status);
-        return;
-    }
-    qs_lane_rigid_body_status(x, pl->body.n_rotors, pl->body.speed_min, pl->body.speed_max,
-                              status);
+    int k, outside;
+    if (!pl->rigid)
+        return qs_lane_paper_status(x, status);
+    outside = qs_lane_rigid_body_status(x, pl->body.n_rotors, pl->body.speed_min,
+                                        pl->body.speed_max, status);
+    if (!outside && !pl->drifted)
+        return 0;
     for (k = 0; k < QS_W; ++k)
         if (status[k] == QS_OK)
             status[k] = pl->drift[k];
+    return 1;
 }
 
 /* The RK4 step of every lane (sim.c's rk4_step) and, on the rigid body, the renormalisation
@@ -140,8 +142,9 @@ static void plant_step(lane_plant *pl, qs_lane h, const qs_lane input[8], qs_lan
     qs_lane_rigid_body_rk4(&pl->body, h, input, gamma[0], gamma[1], gamma[2], wind[0], wind[1],
                            wind[2], x);
     within = qs_lane_rigid_body_renormalise(x);
+    pl->drifted = qs_lane_any(qs_lane_mask_not(within));
     for (k = 0; k < QS_W; ++k)
-        pl->drift[k] = qs_lane_mask_get(within, k) ? QS_OK : QS_DOMAIN_ATTITUDE;
+        pl->drift[k] = !pl->drifted || qs_lane_mask_get(within, k) ? QS_OK : QS_DOMAIN_ATTITUDE;
 }
 
 /* The rigid body's ideal measurement at every lane (qs_rigid_body_measure over lanes) and the

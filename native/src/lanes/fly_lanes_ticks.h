@@ -158,11 +158,11 @@ static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
 /* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
  * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
  * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
- * NULL), the mixer over lanes; then per flight the held command and diagnostics, the plant input
- * and its finiteness. */
-static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
-                        const qs_lane *x, const qs_lane_measurement *truth, int n_state,
-                        int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
+ * NULL), the mixer over lanes; then per flight the diagnostics and the finiteness of the plant
+ * input, and over lanes the held command. Returns 1 when some flight's tick failed. */
+static int moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                       const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                       int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
@@ -170,7 +170,7 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
     qs_lane_command command;
     qs_lane_mask nonfinite, held = qs_lane_splat(0) != 0;   /* none yet */
     qs_lane diag[12];
-    int i, k;
+    int i, k, failed = 0;
     tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
     tick_setpoints(laws, f, count, active);
     if (sta)
@@ -202,6 +202,7 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
         qs_lane_mask_set(&held, k, 1);
         if (qs_lane_mask_get(nonfinite, k))
             fk->status = QS_DOMAIN_NONFINITE;
+        failed |= fk->status != QS_OK;
     }
     hold_command(laws, held, truth != NULL, n_rotors);
     for (k = 0; k < count; ++k)
@@ -209,23 +210,25 @@ static void moment_tick(lane_laws *laws, lane_flight *f, int count, const int ac
             f[k].metrics.tracking.ticks += 1;
             f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
         }
+    return failed;
 }
 
 /* One control tick of the paper's laws for the flights still flying (sim.c's
  * qs_sim_control_tick_seen): what each flight sees (tick_measurement), the domain check of
  * qs_controller_update_split, the law over lanes and, on the rigid body, the body moment of its
  * Euler-angle accelerations and the mixer over lanes (qs_command_to_rotor_speeds); then per flight
- * the held command and diagnostics, the plant input and its finiteness. */
-static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
-                      const qs_lane *x, const qs_lane_measurement *truth, int n_state,
-                      int n_rotors, qs_real t, qs_real dt, int want_diag)
+ * the diagnostics and the finiteness of the plant input, and over lanes the held command. Returns
+ * 1 when some flight's tick failed. */
+static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+                     const qs_lane *x, const qs_lane_measurement *truth, int n_state,
+                     int n_rotors, qs_real t, qs_real dt, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
     qs_lane_mask tilt, nonfinite, held = qs_lane_splat(0) != 0, ticked = held;   /* none yet */
-    int status[QS_W], k;
+    int status[QS_W], k, failed = 0;
     tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
     tick_setpoints(laws, f, count, active);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
@@ -266,6 +269,7 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
                 fk->status = QS_DOMAIN_NONFINITE;
         }
         qs_lane_mask_set(&ticked, k, 1);
+        failed |= fk->status != QS_OK;
     }
     hold_command(laws, held, truth != NULL, n_rotors);
     for (k = 0; k < count; ++k)
@@ -273,6 +277,7 @@ static void laws_tick(lane_laws *laws, lane_flight *f, int count, const int acti
             f[k].metrics.tracking.ticks += 1;
             f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
         }
+    return failed;
 }
 
 #endif /* QUADSMC_FLY_LANES_TICKS_H */

@@ -114,17 +114,21 @@ static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const q
 
 /* The paper plant's domain at every lane (plant.c's qs_plant_status is this at one lane): a state
  * not finite (QS_DOMAIN_NONFINITE), then |theta| or |phi| >= pi/2, where eq. (2) divides by their
- * cosines (QS_DOMAIN_TILT). */
-static inline void qs_lane_paper_status(const qs_lane x[12], int status[QS_W])
+ * cosines (QS_DOMAIN_TILT). Returns 1 when some lane is outside (the codes read lane by lane only
+ * then: the common case is a test of one mask). */
+static inline int qs_lane_paper_status(const qs_lane x[12], int status[QS_W])
 {
     const qs_lane half_pi = qs_lane_splat(QS_PI / 2);
     const qs_lane_mask nonfinite = qs_lane_nonfinite(x, 12);
     const qs_lane_mask tilt = (qs_lane_abs(x[QS_THETA]) >= half_pi)
                               | (qs_lane_abs(x[QS_PHI]) >= half_pi);
+    const int outside = qs_lane_any(nonfinite | tilt);
     int k;
     for (k = 0; k < QS_W; ++k)
-        status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
+        status[k] = !outside ? QS_OK
+                    : qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
                     : (qs_lane_mask_get(tilt, k) ? QS_DOMAIN_TILT : QS_OK);
+    return outside;
 }
 
 /* What an ideal sensor reads on the paper's plant: its state, with R(eta) and the body rate

@@ -244,25 +244,29 @@ QS_RB_INLINE qs_lane_mask qs_lane_rigid_body_renormalise(qs_lane *x)
  * qs_rigid_body_status), in that order: a state not finite (QS_DOMAIN_NONFINITE); a rotor speed
  * out of [rotor_speed_min, rotor_speed_max] by more than 1e-6 rotor_speed_max (the clipped lag
  * cannot leave it, so leaving it means the integration failed: QS_DOMAIN_ROTOR); RotorPy's
- * out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s (QS_DOMAIN_SPEED). */
-QS_RB_INLINE void qs_lane_rigid_body_status(const qs_lane *x, int n_rotors, qs_lane speed_min,
-                                             qs_lane speed_max, int status[QS_W])
+ * out-of-control limits |v| <= 100 m/s, |w| <= 100 rad/s (QS_DOMAIN_SPEED). Returns 1 when some
+ * lane is outside (the codes read lane by lane only then). */
+QS_RB_INLINE int qs_lane_rigid_body_status(const qs_lane *x, int n_rotors, qs_lane speed_min,
+                                            qs_lane speed_max, int status[QS_W])
 {
     const qs_lane slack = QS_R(1e-6) * speed_max;
     const qs_lane low = speed_min - slack, high = speed_max + slack;
     const qs_lane *v = &x[QS_RB_V], *w = &x[QS_RB_W];
     const qs_lane_mask nonfinite = qs_lane_nonfinite(x, QS_RB_ROTOR + n_rotors);
     qs_lane_mask rotor, fast;
-    int i, k;
+    int i, k, outside;
     rotor = qs_lane_splat(0) != 0;   /* none yet */
     for (i = 0; i < n_rotors; ++i)
         rotor = rotor | (x[QS_RB_ROTOR + i] < low) | (x[QS_RB_ROTOR + i] > high);
     fast = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] > QS_R(1e4))
            | (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > QS_R(1e4));
+    outside = qs_lane_any(nonfinite | rotor | fast);
     for (k = 0; k < QS_W; ++k)
-        status[k] = qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
+        status[k] = !outside ? QS_OK
+                    : qs_lane_mask_get(nonfinite, k) ? QS_DOMAIN_NONFINITE
                     : qs_lane_mask_get(rotor, k) ? QS_DOMAIN_ROTOR
                     : qs_lane_mask_get(fast, k) ? QS_DOMAIN_SPEED : QS_OK;
+    return outside;
 }
 
 /* The ideal sensor (qs_rigid_body_measure): position, velocity and body rate as they are, R from
