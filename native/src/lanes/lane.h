@@ -148,22 +148,46 @@ static inline qs_lane_mask qs_lane_mask_of_bits(qs_lane_bits b)
     return (qs_lane_mask)(b != 0);
 }
 
+/* qs_lane_sqrt: IEEE sqrt lane by lane. qs_lane_mask_bits: the mask's lanes as the bits of an
+ * unsigned (bit k: lane k), one instruction where the level has it, so that reading a mask lane by
+ * lane (qs_lane_mask_get, qs_lane_any) stays in registers instead of a vector stored and read back
+ * a lane at a time. */
 #if defined(__AVX512F__) && QS_W == 8 && !defined(QS_USE_FLOAT)
 #include <immintrin.h>
 static inline qs_lane qs_lane_sqrt(qs_lane x) { return (qs_lane)_mm512_sqrt_pd((__m512d)x); }
+static inline unsigned qs_lane_mask_bits(qs_lane_mask mask)
+{
+    return (unsigned)_mm512_test_epi64_mask((__m512i)mask, (__m512i)mask);
+}
 #elif defined(__AVX__) && QS_W == 4 && !defined(QS_USE_FLOAT)
 #include <immintrin.h>
 static inline qs_lane qs_lane_sqrt(qs_lane x) { return (qs_lane)_mm256_sqrt_pd((__m256d)x); }
+static inline unsigned qs_lane_mask_bits(qs_lane_mask mask)
+{
+    return (unsigned)_mm256_movemask_pd((__m256d)mask);   /* a set lane is all ones */
+}
 #elif defined(__SSE2__) && QS_W == 2 && !defined(QS_USE_FLOAT)
 #include <emmintrin.h>
 static inline qs_lane qs_lane_sqrt(qs_lane x) { return (qs_lane)_mm_sqrt_pd((__m128d)x); }
+static inline unsigned qs_lane_mask_bits(qs_lane_mask mask)
+{
+    return (unsigned)_mm_movemask_pd((__m128d)mask);
+}
 #else
-static inline qs_lane qs_lane_sqrt(qs_lane x)   /* IEEE sqrt lane by lane: the same bits */
+static inline qs_lane qs_lane_sqrt(qs_lane x)
 {
     int i;
     for (i = 0; i < QS_W; ++i)
         x[i] = QS_SQRT(x[i]);
     return x;
+}
+static inline unsigned qs_lane_mask_bits(qs_lane_mask mask)
+{
+    unsigned bits = 0;
+    int i;
+    for (i = 0; i < QS_W; ++i)
+        bits |= (unsigned)(mask[i] != 0) << i;
+    return bits;
 }
 #endif
 
@@ -184,15 +208,12 @@ static inline void qs_lane_set(qs_lane *x, int lane, qs_real value)
 
 static inline int qs_lane_any(qs_lane_mask mask)
 {
-    int i, any = 0;
-    for (i = 0; i < QS_W; ++i)
-        any |= mask[i] != 0;
-    return any;
+    return qs_lane_mask_bits(mask) != 0;
 }
 
 static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
 {
-    return mask[lane] != 0;
+    return (int)(qs_lane_mask_bits(mask) >> lane & 1);
 }
 
 static inline void qs_lane_mask_set(qs_lane_mask *mask, int lane, int on)
