@@ -139,8 +139,8 @@ static inline qs_lane qs_lane_sincos_invalid(qs_lane x)
                           qs_lane_splat((qs_real)NAN));
 }
 
-/* *s = sin x, *c = cos x, lane by lane */
-static inline void qs_lane_sincos(qs_lane x, qs_lane *s, qs_lane *c)
+/* *s = sin x, *c = cos x, lane by lane, every lane reduced */
+static inline void qs_lane_sincos_reduced(qs_lane x, qs_lane *s, qs_lane *c)
 {
     qs_lane n, y0, y1;
     const qs_lane_bits q = qs_lane_reduce_pio2(x, &n, &y0, &y1);
@@ -153,6 +153,19 @@ static inline void qs_lane_sincos(qs_lane x, qs_lane *s, qs_lane *c)
     (void)n;
     *s = qs_lane_from_bits(((bs & ~swap) | (bc & swap)) ^ sin_sign) + invalid;
     *c = qs_lane_from_bits(((bc & ~swap) | (bs & swap)) ^ cos_sign) + invalid;
+}
+
+/* *s = sin x, *c = cos x, lane by lane. Where no lane needs a reduction (n = 0 in every lane:
+ * |x| < pi/4 about, the attitude angles' usual case) the kernels at y = +0 alone, the bits the
+ * reduced path gives there (elementary.c's qs_sincos takes the same short path at one lane). */
+static inline void qs_lane_sincos(qs_lane x, qs_lane *s, qs_lane *c)
+{
+    if (qs_lane_any(x * QS_SINCOS_TWO_OVER_PI + QS_SINCOS_ROUNDER != QS_SINCOS_ROUNDER)) {
+        qs_lane_sincos_reduced(x, s, c);
+        return;
+    }
+    *s = qs_lane_sin_kernel0(x);
+    *c = qs_lane_cos_kernel0(x);
 }
 
 #endif /* QUADSMC_LANE_SINCOS_H */
