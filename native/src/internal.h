@@ -22,6 +22,14 @@ qs_real qs_sin(qs_real x);
 qs_real qs_cos(qs_real x);
 void qs_sincos(qs_real x, qs_real *s, qs_real *c);
 
+/* cbrt in double: glibc's method over lanes (lanes/lane_cbrt.h) at one lane, glibc's bits on every
+ * platform and the batch kernels' at every level; in float libm's cbrtf (newlib's writes no errno) */
+#ifndef QS_USE_FLOAT
+qs_real qs_cbrt(qs_real x);
+#undef QS_CBRT
+#define QS_CBRT qs_cbrt
+#endif
+
 /* sin and cos on every path, both builds: the core's own (lanes/lane_sincos.h), not libm's, so
  * that a flight gives the same bits alone, in any group of lanes and at any ISA level (docs/lanes.md),
  * and whatever the platform's libm. */

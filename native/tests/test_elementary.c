@@ -3,7 +3,9 @@
  * sweeps of their arguments; their special values; that none of them writes errno even where C99
  * lets libm report a range or domain error; and the Table 1 sinusoids at t = 10,000 s given in two
  * parts (sinusoids.c) against the closed form: in float as accurate as at t = 0, in double within
- * 1e-10 of the amplitude. Built strict, sanitized and float by native/Makefile. */
+ * 1e-10 of the amplitude; in double, the core's cube root (lanes/lane_cbrt.h) against long double
+ * and, where libm is glibc's, bit for bit against its cbrt. Built strict, sanitized and float by
+ * native/Makefile. */
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -202,6 +204,48 @@ static void test_sin_cos_are_the_lane_bits(void)
     CHECK(ok, "qs_sin, qs_cos, qs_sincos give qs_lane_sincos's bits");
 }
 
+#ifndef QS_USE_FLOAT
+/* The core's cbrt (glibc's method over lanes, at one lane): within 4 ulp of the long-double cube
+ * root (glibc's own bound for its cbrt; 3.4 measured: cbrt(-27) is -3 - 4e-16 there too) and, on
+ * glibc, libm's very bits, over every binade of double (subnormals included, both
+ * signs, 2,000 mantissas each, drawn by a fixed LCG) and at zeros, infinities and NaN. */
+static void test_cbrt(void)
+{
+    const double special[5] = {0.0, -0.0, HUGE_VAL, -HUGE_VAL, NAN};
+    unsigned long long state = 12345;
+    double worst = 0;
+    long mismatches = 0, points = 0;
+    int e, j, k;
+    for (e = -1074; e <= 1023; ++e)
+        for (j = 0; j < 2000; ++j) {
+            double x;
+            state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+            x = ldexp(1.0 + (double)(state >> 11) * 0x1p-53, e);   /* [2^e, 2^(e+1)) */
+            if (j & 1)
+                x = -x;
+            {
+                const double y = qs_cbrt(x), u = ulps(y, cbrtl((long double)x));
+                worst = u > worst ? u : worst;
+#ifdef __GLIBC__
+                mismatches += !same_bits(y, cbrt(x));
+#endif
+                ++points;
+            }
+        }
+    CHECK(worst <= 4.0, "cbrt over every binade: %.3f ulp (bound 4)", worst);
+    printf("INFO cbrt: %.3f ulp over %ld points\n", worst, points);
+#ifdef __GLIBC__
+    CHECK(mismatches == 0, "cbrt differs from glibc's at %ld of %ld points", mismatches, points);
+#endif
+    for (k = 0; k < 5; ++k)
+        CHECK(same_bits(qs_cbrt(special[k]), cbrt(special[k]))
+              && same_bits(qs_cbrt(special[k]), special[k] + special[k]),
+              "cbrt(%g) is %g + %g", special[k], special[k], special[k]);
+    CHECK(qs_cbrt(8.0) == 2.0 && qs_cbrt(-8.0) == -2.0
+          && ulps(qs_cbrt(0x1p-1074), cbrtl(0x1p-1074L)) <= 4.0, "cbrt(+-8), of 2^-1074");
+}
+#endif
+
 static void test_special_values(void)
 {
     const qs_real inf = (qs_real)HUGE_VAL;
@@ -315,6 +359,9 @@ int main(void)
     test_accuracy();
     test_sin_cos();
     test_sin_cos_are_the_lane_bits();
+#ifndef QS_USE_FLOAT
+    test_cbrt();
+#endif
     test_special_values();
     test_no_errno();
     test_sinusoids_long_flight();

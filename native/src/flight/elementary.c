@@ -14,8 +14,10 @@
  *          its series, the small terms added last (fdlibm's arrangement); log x kept as hi + lo.
  *   pow:   x^e = e^(e log x) for x > 0, e log x carried in two parts (an exact product by fma).
  *   sin, cos: lanes/lane_sincos.h (fdlibm), one lane.
+ *   cbrt (double): lanes/lane_cbrt.h (glibc's method), one lane.
  * Errors against a correctly rounded result are measured in native/tests/test_elementary.c. */
 #include "flight_internal.h"
+#include "../lanes/lane_cbrt.h"
 #include "../lanes/lane_sincos.h"
 
 #ifdef QS_USE_FLOAT
@@ -267,3 +269,10 @@ qs_real qs_cos(qs_real x)
 {
     return sin_or_cos(x, 1);
 }
+
+#ifndef QS_USE_FLOAT
+qs_real qs_cbrt(qs_real x)
+{
+    return qs_lane_cbrt(x);
+}
+#endif

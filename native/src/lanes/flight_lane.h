@@ -1,8 +1,9 @@
 /* flight_lane.h - what every controller over lanes reads and returns (lane.h): the measurement,
  * the set-point and the command, at one lane the scalar structs themselves (quadsmc_flight.h,
  * quadsmc_reference.h), at W lanes structs of the same field names whose reals are lanes (the
- * command's kind is the group's); and the functions libm computes for the scalar core (cbrt,
- * tanh, atan, exp, atan2), called lane by lane on the same arguments, which keeps their bits.
+ * command's kind is the group's); and the functions libm computes for the scalar core (tanh,
+ * atan, exp, atan2; cbrt in float), called lane by lane on the same arguments, which keeps their
+ * bits (the cube root in double: lane_cbrt.h).
  * Shared by the paper's laws (paper_laws_lane.h), the attitude kinematics (euler_lane.h), the
  * rigid body's measurement (rigid_body_lane.h) and SE(3) (se3_lane.h). */
 #ifndef QUADSMC_FLIGHT_LANE_H
@@ -10,6 +11,7 @@
 
 #include "../internal.h"
 #include "lane.h"
+#include "lane_cbrt.h"
 
 #if QS_W == 1
 typedef qs_measurement qs_lane_measurement;
@@ -158,7 +160,9 @@ static inline qs_lane qs_lane_sgn(qs_lane v)
 }
 #endif
 
+#ifdef QS_USE_FLOAT   /* one lane: libm's cbrtf; in double lane_cbrt.h's, glibc's method over lanes */
 static inline qs_lane qs_lane_cbrt(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_CBRT, x, y); return y; }
+#endif
 static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_TANH, x, y); return y; }
 static inline qs_lane qs_lane_atan(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_ATAN, x, y); return y; }
 static inline qs_lane qs_lane_exp(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_EXP, x, y); return y; }

@@ -94,6 +94,12 @@ static inline int qs_lane_any(qs_lane_mask mask)
     return mask != 0;
 }
 
+/* the mask's lanes as the bits of an unsigned (bit k: lane k) */
+static inline unsigned qs_lane_mask_bits(qs_lane_mask mask)
+{
+    return mask != 0;
+}
+
 /* 1 if lane `lane` of the mask is set */
 static inline int qs_lane_mask_get(qs_lane_mask mask, int lane)
 {

@@ -1670,6 +1670,48 @@ int LANE_CHECK(long *checks)
             *checks += 2;
         }
     }
+    for (i = 0; i < N; ++i) {   /* the cube root: neighbours from unrelated binades */
+        qs_lane x = qs_lane_splat(0), y;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            const int binade = (int)(j % 2098) - 1074;   /* subnormals to the largest */
+            qs_real v = ldexp(1 + (qs_real)j / N, binade) * (j % 3 == 0 ? -1 : 1);
+            if ((i + k) % 97 == 0)
+                v = (k % 4 == 0) ? QS_R(0.0) : (k % 4 == 1) ? QS_R(-0.0)
+                    : (k % 4 == 2) ? (qs_real)INFINITY : (qs_real)NAN;
+            qs_lane_set(&x, k, v);
+        }
+        y = qs_lane_cbrt(x);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(y, k), qs_cbrt(xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: cbrt(%a) = %a; scalar %a\n", QS_W, k, (double)xk,
+                           (double)qs_lane_get(y, k), (double)qs_cbrt(xk));
+                ++failed;
+            }
+            *checks += 1;
+        }
+    }
+    {   /* a mask's lanes: its bits, get and set */
+        qs_lane a = qs_lane_splat(0);
+        qs_lane_mask m, built = qs_lane_splat(0) != 0;
+        int k, r;
+        for (r = 0; r < 1 << QS_W && r < 256; ++r) {
+            for (k = 0; k < QS_W; ++k)
+                qs_lane_set(&a, k, (qs_real)(r >> k & 1));
+            m = a > 0;
+            failed += qs_lane_mask_bits(m) != (unsigned)r;
+            failed += qs_lane_any(m) != (r != 0);
+            for (k = 0; k < QS_W; ++k) {
+                failed += qs_lane_mask_get(m, k) != (r >> k & 1);
+                qs_lane_mask_set(&built, k, r >> k & 1);
+            }
+            failed += qs_lane_mask_bits(built) != (unsigned)r;
+            *checks += 3 + QS_W;
+        }
+    }
     {   /* select, sqrt, abs, any */
         qs_lane a, b, r, q;
         qs_lane_mask m;
