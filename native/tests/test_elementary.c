@@ -174,8 +174,8 @@ static int same_bits(qs_real a, qs_real b)
 }
 
 /* qs_sin, qs_cos and qs_sincos (one lane, with the shortcuts one lane can take) give the bits of
- * the branch-free qs_lane_sincos every lane width computes, signed zeros included, over the range,
- * at quadrant boundaries and beyond it. */
+ * the branch-free qs_lane_sincos_reduced every lane width computes (and the lanes' short path,
+ * lane_check.c), signed zeros included, over the range, at quadrant boundaries and beyond it. */
 static void test_sin_cos_are_the_lane_bits(void)
 {
     int ok = 1;
@@ -187,7 +187,7 @@ static void test_sin_cos_are_the_lane_bits(void)
         int k;
         for (k = 0; k < 3; ++k) {
             qs_real s, c, s1, c1;
-            qs_lane_sincos(xs[k], &s, &c);
+            qs_lane_sincos_reduced(xs[k], &s, &c);
             qs_sincos(xs[k], &s1, &c1);
             ok &= same_bits(s, qs_sin(xs[k])) && same_bits(c, qs_cos(xs[k]))
                   && same_bits(s, s1) && same_bits(c, c1);
@@ -197,11 +197,11 @@ static void test_sin_cos_are_the_lane_bits(void)
         const qs_real special[4] = {QS_R(-0.0), 0, (qs_real)(SINCOS_MAX * 2), (qs_real)NAN};
         for (i = 0; i < 4; ++i) {
             qs_real s, c;
-            qs_lane_sincos(special[i], &s, &c);
+            qs_lane_sincos_reduced(special[i], &s, &c);
             ok &= same_bits(s, qs_sin(special[i])) && same_bits(c, qs_cos(special[i]));
         }
     }
-    CHECK(ok, "qs_sin, qs_cos, qs_sincos give qs_lane_sincos's bits");
+    CHECK(ok, "qs_sin, qs_cos, qs_sincos give qs_lane_sincos_reduced's bits");
 }
 
 #ifndef QS_USE_FLOAT

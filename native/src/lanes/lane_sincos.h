@@ -155,6 +155,16 @@ static inline void qs_lane_sincos_reduced(qs_lane x, qs_lane *s, qs_lane *c)
     *c = qs_lane_from_bits(((bc & ~swap) | (bs & swap)) ^ cos_sign) + invalid;
 }
 
+#if QS_W == 1
+/* One lane: elementary.c's qs_sincos, out of line (its short paths give qs_lane_sincos_reduced's
+ * bits: test_elementary.c; one call per site keeps the flight code's flash small). */
+void qs_sincos(qs_real x, qs_real *s, qs_real *c);
+
+static inline void qs_lane_sincos(qs_lane x, qs_lane *s, qs_lane *c)
+{
+    qs_sincos(x, s, c);
+}
+#else
 /* *s = sin x, *c = cos x, lane by lane. Where no lane needs a reduction (n = 0 in every lane:
  * |x| < pi/4 about, the attitude angles' usual case) the kernels at y = +0 alone, the bits the
  * reduced path gives there (elementary.c's qs_sincos takes the same short path at one lane). */
@@ -167,5 +177,6 @@ static inline void qs_lane_sincos(qs_lane x, qs_lane *s, qs_lane *c)
     *s = qs_lane_sin_kernel0(x);
     *c = qs_lane_cos_kernel0(x);
 }
+#endif
 
 #endif /* QUADSMC_LANE_SINCOS_H */
