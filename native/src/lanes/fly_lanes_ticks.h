@@ -93,6 +93,21 @@ static void hold_command(lane_laws *laws, qs_lane_mask held, int rigid, int n_ro
                            | (qs_lane_mask_not(held) & laws->held_saturated);
 }
 
+/* The end of a tick: the command held at the lanes of `held` (hold_command), and every flight of
+ * `ticked` one control tick more, a saturated one where the command it holds saturated the mixer
+ * (sim.c's tracking.ticks and saturated_ticks). */
+static void tick_close(lane_laws *laws, lane_flight *f, int count, qs_lane_mask held,
+                       qs_lane_mask ticked, int rigid, int n_rotors)
+{
+    int k;
+    hold_command(laws, held, rigid, n_rotors);
+    for (k = 0; k < count; ++k)
+        if (qs_lane_mask_get(ticked, k)) {
+            f[k].metrics.tracking.ticks += 1;
+            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
+        }
+}
+
 /* Flight k's held command and plant input (qs_held_command, sim.c's plant_input) from the lanes
  * (its diagnostics are kept per flight already). */
 static void held_of_lane(const lane_laws *laws, lane_flight *fk, int k, int rigid, int n_rotors)
@@ -204,12 +219,7 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, const int act
             fk->status = QS_DOMAIN_NONFINITE;
         failed |= fk->status != QS_OK;
     }
-    hold_command(laws, held, truth != NULL, n_rotors);
-    for (k = 0; k < count; ++k)
-        if (qs_lane_mask_get(held, k)) {
-            f[k].metrics.tracking.ticks += 1;
-            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
-        }
+    tick_close(laws, f, count, held, held, truth != NULL, n_rotors);
     return failed;
 }
 
@@ -271,12 +281,7 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int activ
         qs_lane_mask_set(&ticked, k, 1);
         failed |= fk->status != QS_OK;
     }
-    hold_command(laws, held, truth != NULL, n_rotors);
-    for (k = 0; k < count; ++k)
-        if (qs_lane_mask_get(ticked, k)) {
-            f[k].metrics.tracking.ticks += 1;
-            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
-        }
+    tick_close(laws, f, count, held, ticked, truth != NULL, n_rotors);
     return failed;
 }
 
