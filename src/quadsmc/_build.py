@@ -78,7 +78,7 @@ ffibuilder.set_source(
     sources=sorted(os.path.relpath(p, ROOT)
                    for p in glob.glob(os.path.join(NATIVE, "src", "*", "*.c"))),
     include_dirs=[os.path.relpath(INCLUDE, ROOT)],
-    extra_compile_args=["-std=c99", "-O2", "-fno-math-errno", "-ffp-contract=off", "-pthread"],
+    extra_compile_args=["-std=c99", "-O3", "-fno-math-errno", "-ffp-contract=off", "-pthread"],
     extra_link_args=["-pthread"],
     libraries=["m"],
 )
