@@ -23,7 +23,8 @@ qs_real qs_cos(qs_real x);
 void qs_sincos(qs_real x, qs_real *s, qs_real *c);
 
 /* cbrt in double: glibc's method over lanes (lanes/lane_cbrt.h) at one lane, glibc's bits on every
- * platform and the batch kernels' at every level; in float libm's cbrtf (newlib's writes no errno) */
+ * platform and the batch kernels' at every level; in float libm's cbrtf (newlib's writes no
+ * errno) */
 #ifndef QS_USE_FLOAT
 qs_real qs_cbrt(qs_real x);
 #undef QS_CBRT

@@ -160,7 +160,8 @@ static inline qs_lane qs_lane_sgn(qs_lane v)
 }
 #endif
 
-#ifdef QS_USE_FLOAT   /* one lane: libm's cbrtf; in double lane_cbrt.h's, glibc's method over lanes */
+/* in float (one lane) libm's cbrtf; in double lane_cbrt.h's, glibc's method over lanes */
+#ifdef QS_USE_FLOAT
 static inline qs_lane qs_lane_cbrt(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_CBRT, x, y); return y; }
 #endif
 static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_TANH, x, y); return y; }

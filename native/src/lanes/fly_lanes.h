@@ -117,11 +117,11 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             const qs_lane_measurement *seen = plant.rigid ? &truth : NULL;
             if (moment_law)
-                tick_failed = moment_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
-                            control_dt, step == 0, want_diag);
+                tick_failed = moment_tick(&laws, f, count, active, x, seen, plant.n_state,
+                                          plant.n_input, t, control_dt, step == 0, want_diag);
             else
-                tick_failed = laws_tick(&laws, f, count, active, x, seen, plant.n_state, plant.n_input, t,
-                          control_dt, want_diag);
+                tick_failed = laws_tick(&laws, f, count, active, x, seen, plant.n_state,
+                                        plant.n_input, t, control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight && (outside || tick_failed); ++k)
             per_flight = active[k] && (tick ? f[k].status : status[k]) != QS_OK;

@@ -38,16 +38,16 @@ static inline qs_lane qs_lane_power_of_two(qs_lane q)
  * double) with |x| = xm 2^xe. */
 static inline qs_lane qs_lane_frexp_abs(qs_lane x, qs_lane *xe)
 {
-    const qs_lane_bits mantissa = ((qs_lane_bits){0} + 1) << 52;   /* 2^52 as an integer */
+    const qs_lane_bits fraction = (((qs_lane_bits){0} + 1) << 52) - 1;   /* the 52 fraction bits */
     const qs_lane a = qs_lane_abs(x);
     const qs_lane_mask subnormal = a < 0x1p-1022;
     const qs_lane scaled = qs_lane_select(subnormal, a * 0x1p54, a);
     const qs_lane_bits bits = qs_lane_as_bits(scaled);
     /* the biased exponent as a double: its 11 bits in 2^52's mantissa, less 2^52 */
-    const qs_lane exponent = qs_lane_from_bits((bits >> 52) | qs_lane_as_bits(qs_lane_splat(0x1p52)))
-                             - 0x1p52;
+    const qs_lane two52 = qs_lane_splat(0x1p52);
+    const qs_lane exponent = qs_lane_from_bits((bits >> 52) | qs_lane_as_bits(two52)) - two52;
     *xe = exponent - 1022 - qs_lane_select(subnormal, qs_lane_splat(54), qs_lane_splat(0));
-    return qs_lane_from_bits((bits & (mantissa - 1)) | qs_lane_as_bits(qs_lane_splat(0.5)));
+    return qs_lane_from_bits((bits & fraction) | qs_lane_as_bits(qs_lane_splat(0.5)));
 }
 
 /* cbrt x, lane by lane (glibc's s_cbrt.c over lanes) */
