@@ -144,17 +144,6 @@ static inline qs_lane qs_lane_pid_clamp(qs_lane x, qs_lane limit)
     return qs_lane_select(x > limit, limit, qs_lane_select(x < -limit, -limit, x));
 }
 
-/* sin and cos: lane_sincos.h's over lanes; at one lane elementary.c's qs_sincos, the same bits
- * (test_elementary.c) out of line, which keeps the flight code small */
-static inline void qs_lane_pid_sincos(qs_lane x, qs_lane *s, qs_lane *c)
-{
-#if QS_W == 1
-    qs_sincos(x, s, c);
-#else
-    qs_lane_sincos(x, s, c);
-#endif
-}
-
 /* --- the attitude setpoint and the attitude and rate loops (pid_attitude.c) --- */
 
 /* R_d = [b1 b2 b3] of the thrust direction b3 and the yaw: b1 = y_C x b3 / |.| (negated when b3
@@ -164,7 +153,7 @@ static inline void qs_lane_pid_attitude_setpoint(const qs_lane b3[3], qs_lane ya
     qs_lane y_c[3], b1[3], b2[3], norm, sy, cy;
     qs_lane_mask down, crossed;
     int i;
-    qs_lane_pid_sincos(yaw, &sy, &cy);
+    qs_lane_sincos(yaw, &sy, &cy);
     y_c[0] = -sy;
     y_c[1] = cy;
     y_c[2] = qs_lane_splat(0);
@@ -219,7 +208,7 @@ static inline void qs_lane_pid_attitude_error(const qs_lane R[9], const qs_lane 
         x[i] = b1[i] + w * t[i] + ut[i];   /* R_red^T b1_d */
     half = QS_R(0.5) * qs_lane_atan2(R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
                                      R[0] * x[0] + R[3] * x[1] + R[6] * x[2]);
-    qs_lane_pid_sincos(weight * half, &sy, &cy);
+    qs_lane_sincos(weight * half, &sy, &cy);
     qs_lane_mat3_transpose_vec(R, v, r);
     q[0] = r[0] * cy + r[1] * sy;
     q[1] = r[1] * cy - r[0] * sy;
@@ -342,7 +331,7 @@ static inline void qs_lane_pid_limit_tilt(qs_lane b[3], qs_lane tilt_max)
 {
     qs_lane sin_max, cos_max, rx, ry, norm, s;
     qs_lane_mask within, apart;
-    qs_lane_pid_sincos(tilt_max, &sin_max, &cos_max);
+    qs_lane_sincos(tilt_max, &sin_max, &cos_max);
     within = b[2] >= cos_max;
     norm = qs_lane_sqrt(b[0] * b[0] + b[1] * b[1]);
     apart = norm > QS_EPSILON;

@@ -160,16 +160,6 @@ static inline void qs_lane_reference_put(qs_lane_reference *d, int k, const qs_r
 #endif
 }
 
-/* sin and cos (at one lane the scalar qs_sincos, the same bits, cheaper alone) */
-static inline void qs_lane_reference_sincos(qs_lane x, qs_lane *s, qs_lane *c)
-{
-#if QS_W == 1
-    qs_sincos(x, s, c);
-#else
-    qs_lane_sincos(x, s, c);
-#endif
-}
-
 /* 1 if every lane of the mask is set */
 static inline int qs_lane_reference_all(qs_lane_mask mask)
 {
@@ -210,7 +200,7 @@ static inline void qs_lane_reference_sin_axis(qs_lane_setpoint *out, int axis, q
     qs_lane arg = phase, s, c;
     if (moving)
         arg = qs_lane_select(stand, phase, qs_lane_phase_rad(omega, t_whole, t_fraction) + phase);
-    qs_lane_reference_sincos(arg, &s, &c);
+    qs_lane_sincos(arg, &s, &c);
     out->position[axis] = offset + amplitude * s;
     if (moving)
         qs_lane_reference_axis(out, axis, stand, amplitude, omega, s, c, 0);
@@ -230,7 +220,7 @@ static inline void qs_lane_reference_circle(const qs_lane_reference *r, qs_real 
             out->position[i] = rest;
             continue;
         }
-        qs_lane_reference_sincos(qs_lane_phase_hz(f, t_whole, t_fraction), &s, &c);
+        qs_lane_sincos(qs_lane_phase_hz(f, t_whole, t_fraction), &s, &c);
         out->position[i] = qs_lane_select(stand, rest, r->center[i] + r->radius[i] * (i == 0 ? c : s));
         qs_lane_reference_axis(out, i, stand, r->radius[i], 2 * QS_PI * f, s, c, i == 0);
     }
@@ -248,7 +238,7 @@ static inline void qs_lane_reference_lissajous(const qs_lane_reference *r, qs_re
         out->position[1] = r->y_offset;
     } else {
         qs_lane s, c;
-        qs_lane_reference_sincos(qs_lane_phase_rad(r->b, t_whole, t_fraction), &s, &c);
+        qs_lane_sincos(qs_lane_phase_rad(r->b, t_whole, t_fraction), &s, &c);
         out->position[1] = qs_lane_select(stand, r->y_offset, r->y_offset + r->B * s);
         qs_lane_reference_axis(out, 1, stand, r->B, r->b, s, c, 0);
     }
