@@ -129,8 +129,8 @@ static void held_of_lane(const lane_laws *laws, lane_flight *fk, int k, int rigi
 
 /* What the flights still flying see at a tick (sim.c's qs_sim_measure): the ideal measurement,
  * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
- * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer to read, qs_sim_measure or
- * qs_sim_sense on the flight's own state. */
+ * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer
+ * to read, qs_sim_measure or qs_sim_sense on the flight's own state. */
 static void tick_measurement(const lane_laws *laws, lane_flight *f, int count,
                              const int active[QS_W], const qs_lane *x, int n_state, int n_rotors,
                              const qs_lane_measurement *truth, qs_real t,

@@ -54,8 +54,7 @@ int qs_plant_after_step(const qs_scenario *sc, qs_real *x)
     return qs_lane_rigid_body_renormalise(x) ? QS_OK : QS_DOMAIN_ATTITUDE;
 }
 
-/* The paper's 12-state of a state: the paper's state itself, or the rigid body's position,
- * paper Euler angles, velocity and Euler-angle rates (written into buffer). */
+/* The plant's domain at a state: QS_OK, or the code of the first limit it is outside. */
 int qs_plant_status(const qs_scenario *sc, const qs_real *x)
 {
     int status[1];
@@ -65,6 +64,8 @@ int qs_plant_status(const qs_scenario *sc, const qs_real *x)
     return status[0];
 }
 
+/* The paper's 12-state of a state: the paper's state itself, or the rigid body's position,
+ * paper Euler angles, velocity and Euler-angle rates (written into buffer). */
 const qs_real *qs_plant_paper_state(const qs_scenario *sc, const qs_real *x, qs_real buffer[12])
 {
     qs_real R[9];
