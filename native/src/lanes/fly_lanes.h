@@ -46,15 +46,19 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
     qs_lane input[8], gamma[3][6], wind[3][3];
-    int any_records = 0, moving_reference = 0, any_wind = 0, any_gust = 0, wind_changed = 1;
-    int lane_reference;
+    int any_records = 0, moving_reference = 0, any_gust = 0, wind_changed = 1;
+    int lane_reference, reference_per_flight, turbulence_step;
+    size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
+                                      1: the flights are looked at every step */
     qs_lane x[QS_PLANT_MAX_STATE];
     int active[QS_W], status[QS_W], i, k, live = count;
+    unsigned flying = 0;   /* active[] as bits: bit k for flight k */
     size_t step;
 
     for (k = 0; k < QS_W; ++k) {
         const qs_scenario *s = sc[k < count ? k : 0];
         active[k] = k < count;
+        flying |= (unsigned)(k < count) << k;
         f[k].sc = s;
         f[k].records = k < count ? records[k] : NULL;
         f[k].summary = k < count ? summaries[k] : NULL;
@@ -76,7 +80,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (i = 0; i < 12; ++i)
         paper_lanes[i] = qs_lane_splat(0);
     stepper_init(&stepper, f, count, h);
-    laws_init(&laws, f);
+    laws_init(&laws, f, count);
     /* the group's reference over lanes (reference_lane.h: the group shares its kind), else per
      * flight */
     lane_reference = laws.reference_in_lanes;
@@ -84,9 +88,12 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (k = 0; k < count; ++k) {
         any_records |= f[k].records != NULL;
         moving_reference |= f[k].sc->reference.kind != QS_REFERENCE_SETPOINT;
-        any_wind |= f[k].wind.active;
         any_gust |= f[k].wind.active && f[k].sc->wind.gust.duration > 0;
+        if (f[k].sc->wind.turbulence)
+            turbulence_every = turbulence_every == 0 || turbulence_every == f[k].wind_every
+                               ? f[k].wind_every : 1;
     }
+    reference_per_flight = moving_reference && !lane_reference;
     for (i = 0; i < 8; ++i)
         input[i] = qs_lane_splat(0);
     for (step = 0; step <= steps && live > 0; ++step) {
@@ -95,7 +102,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         /* what needs the flights one by one at this step: a record, a reference to evaluate, or
          * an exit */
         int per_flight = (any_records && step % record_every == 0)
-                         || (moving_reference && !lane_reference && step > 0 && !tick);
+                         || (reference_per_flight && step > 0 && !tick);
         const int outside = plant_status(&plant, x, status);   /* 0: every lane in the domain */
         int tick_failed = 0;
         if (lane_reference && moving_reference && step > 0)
@@ -104,23 +111,27 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             rigid_measure(x, &truth, paper_lanes);
         if (tick) {   /* the statuses before the tick, then the tick over lanes */
             int want_diag = 0;
-            for (k = 0; k < count; ++k) {
+            unsigned ready = flying;   /* the flights in the domain: every flying one (each holds
+                                          QS_OK) unless some lane is outside */
+            for (k = 0; k < count && (outside || any_records || reference_per_flight); ++k) {
                 if (!active[k])
                     continue;
-                if (step > 0 && !lane_reference
+                if (step > 0 && reference_per_flight
                     && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
                     qs_reference_eval(&f[k].sc->reference, t, &f[k].sp);
                 f[k].status = status[k];
+                if (f[k].status != QS_OK)
+                    ready &= ~(1u << k);
                 if (any_records)
                     want_diag |= qs_sim_records_until_tick(f[k].records, record_every, step,
                                                            substeps);
             }
             const qs_lane_measurement *seen = plant.rigid ? &truth : NULL;
             if (moment_law)
-                tick_failed = moment_tick(&laws, f, count, active, x, seen, plant.n_state,
+                tick_failed = moment_tick(&laws, f, count, ready, flying, x, seen, plant.n_state,
                                           plant.n_input, t, control_dt, step == 0, want_diag);
             else
-                tick_failed = laws_tick(&laws, f, count, active, x, seen, plant.n_state,
+                tick_failed = laws_tick(&laws, f, count, ready, flying, x, seen, plant.n_state,
                                         plant.n_input, t, control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight && (outside || tick_failed); ++k)
@@ -154,13 +165,15 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             }
             if (fk->status != QS_OK) {
                 qs_run_metrics_lanes_get(&metrics, k, &fk->metrics);   /* as they are now */
+                ticks_of_lane(&laws, fk, k);
                 qs_sim_summary_exit(fk->summary, fk->sc, t, xk, paper);
                 fk->summary->n_steps = step;
                 active[k] = 0;
+                flying &= ~(1u << k);
                 --live;
             }
         }
-        if (moving_reference && !lane_reference && !tick)   /* for the metrics */
+        if (reference_per_flight && !tick)   /* for the metrics */
             for (k = 0; k < count; ++k)
                 if (active[k])
                     qs_lane_setpoint_put(&laws.sp, k, &f[k].sp);
@@ -183,7 +196,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             winds_of_step(f, count, active, t, h, wind);
         wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, x);
-        for (k = 0; k < count && any_wind; ++k) {
+        turbulence_step = turbulence_every && (step + 1) % turbulence_every == 0;
+        for (k = 0; k < count && turbulence_step; ++k) {
             lane_flight *fk = &f[k];
             if (active[k] && fk->sc->wind.turbulence && (step + 1) % fk->wind_every == 0) {
                 qs_real v[3];
@@ -197,6 +211,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (k = 0; k < count; ++k) {
         if (active[k]) {
             qs_run_metrics_lanes_get(&metrics, k, &f[k].metrics);
+            ticks_of_lane(&laws, &f[k], k);
             f[k].summary->n_steps = steps;
         }
         qs_sim_metrics_finish(&f[k].metrics, &f[k].summary->metrics);

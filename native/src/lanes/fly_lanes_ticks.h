@@ -42,12 +42,20 @@ typedef struct {
      * (held_of_lane) */
     qs_lane held_input[4], held_moment[3], held_speed[8];
     qs_lane_mask held_saturated;
+    /* every flight's control ticks and saturated ones (sim.c's tracking.ticks and
+     * saturated_ticks), counted over lanes (tick_close) and given to the flight's metrics at its
+     * end (ticks_of_lane) */
+    qs_lane ticks, saturated_ticks;
+    int sensed_per_flight;   /* some flight reads a sensor model or an accelerometer */
 } lane_laws;
 
-static void laws_init(lane_laws *laws, const lane_flight *f)
+static void laws_init(lane_laws *laws, const lane_flight *f, int count)
 {
     int i, k;
     memset(laws, 0, sizeof *laws);   /* qs_controller_reset: all zero, not initialised */
+    laws->sensed_per_flight = f[0].sc->controller.wants_specific_force;
+    for (k = 0; k < count; ++k)
+        laws->sensed_per_flight |= f[k].sensor.any;
     laws->reference_in_lanes = qs_lane_reference_covers(f[0].sc->reference.kind);
     for (k = 0; k < QS_W; ++k) {   /* the tail lanes repeat the first flight */
         const qs_controller_params *ctl = &f[k].sc->controller;
@@ -95,17 +103,22 @@ static void hold_command(lane_laws *laws, qs_lane_mask held, int rigid, int n_ro
 
 /* The end of a tick: the command held at the lanes of `held` (hold_command), and every flight of
  * `ticked` one control tick more, a saturated one where the command it holds saturated the mixer
- * (sim.c's tracking.ticks and saturated_ticks). */
-static void tick_close(lane_laws *laws, lane_flight *f, int count, qs_lane_mask held,
-                       qs_lane_mask ticked, int rigid, int n_rotors)
+ * (sim.c's tracking.ticks and saturated_ticks; counts exact in double). */
+static void tick_close(lane_laws *laws, qs_lane_mask held, qs_lane_mask ticked, int rigid,
+                       int n_rotors)
 {
-    int k;
+    const qs_lane one = qs_lane_splat(1), zero = qs_lane_splat(0);
     hold_command(laws, held, rigid, n_rotors);
-    for (k = 0; k < count; ++k)
-        if (qs_lane_mask_get(ticked, k)) {
-            f[k].metrics.tracking.ticks += 1;
-            f[k].metrics.tracking.saturated_ticks += qs_lane_mask_get(laws->held_saturated, k);
-        }
+    laws->ticks += qs_lane_select(ticked, one, zero);
+    laws->saturated_ticks += qs_lane_select(ticked, qs_lane_select(laws->held_saturated, one, zero),
+                                            zero);
+}
+
+/* Flight k's control ticks from the lanes into its metrics (at its exit, or at the end). */
+static void ticks_of_lane(const lane_laws *laws, lane_flight *fk, int k)
+{
+    fk->metrics.tracking.ticks = (long)qs_lane_get(laws->ticks, k);
+    fk->metrics.tracking.saturated_ticks = (long)qs_lane_get(laws->saturated_ticks, k);
 }
 
 /* Flight k's held command and plant input (qs_held_command, sim.c's plant_input) from the lanes
@@ -131,8 +144,8 @@ static void held_of_lane(const lane_laws *laws, lane_flight *fk, int k, int rigi
  * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
  * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer
  * to read, qs_sim_measure or qs_sim_sense on the flight's own state. */
-static void tick_measurement(const lane_laws *laws, lane_flight *f, int count,
-                             const int active[QS_W], const qs_lane *x, int n_state, int n_rotors,
+static void tick_measurement(const lane_laws *laws, lane_flight *f, int count, unsigned ready,
+                             const qs_lane *x, int n_state, int n_rotors,
                              const qs_lane_measurement *truth, qs_real t,
                              qs_lane_measurement *m)
 {
@@ -142,10 +155,10 @@ static void tick_measurement(const lane_laws *laws, lane_flight *f, int count,
         *m = *truth;
     else
         qs_lane_paper_measure(x, qs_controller_reads_rotation(f[0].sc->controller.kind), m);
-    for (k = 0; k < count; ++k) {
+    for (k = 0; k < count && laws->sensed_per_flight; ++k) {
         qs_measurement ideal, noisy;
         qs_real xk[QS_PLANT_MAX_STATE];
-        if (!active[k] || f[k].status != QS_OK || (!per_flight && !f[k].sensor.any))
+        if (!(ready >> k & 1) || (!per_flight && !f[k].sensor.any))
             continue;
         state_of_lane(x, n_state, k, xk);
         held_of_lane(laws, &f[k], k, truth != NULL, n_rotors);   /* the plant input it reads */
@@ -162,32 +175,33 @@ static void tick_measurement(const lane_laws *laws, lane_flight *f, int count,
 
 /* The set-points of a tick into the controller's lanes (a set-point's were put once, a reference
  * over lanes is there already). */
-static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count,
-                           const int active[QS_W])
+static void tick_setpoints(lane_laws *laws, const lane_flight *f, int count, unsigned flying)
 {
     int k;
     for (k = 0; k < count && !laws->reference_in_lanes; ++k)
-        if (active[k] && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
+        if ((flying >> k & 1) && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
             qs_lane_setpoint_put(&laws->sp, k, &f[k].sp);
 }
-/* One control tick of SE(3), PID or the super-twisting controller for the flights still flying
- * (sim.c's qs_sim_control_tick_seen): what each flight sees (tick_measurement), the controller,
- * the command in the paper's units (the paper plant's input) and, on the rigid body (truth not
- * NULL), the mixer over lanes; then per flight the diagnostics and the finiteness of the plant
- * input, and over lanes the held command. Returns 1 when some flight's tick failed. */
-static int moment_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
-                       const qs_lane *x, const qs_lane_measurement *truth, int n_state,
-                       int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
+/* One control tick of SE(3), PID or the super-twisting controller for the flights `ready` (still
+ * flying, in the domain at the tick: bit k for flight k) (sim.c's qs_sim_control_tick_seen): what
+ * each flight sees (tick_measurement), the controller, the command in the paper's units (the paper
+ * plant's input) and, on the rigid body (truth not NULL), the mixer over lanes; then the
+ * diagnostics and the finiteness of the plant input, per flight where a flight needs them (the
+ * usual tick is masks only), and over lanes the held command. Returns 1 when some flight's tick
+ * failed. */
+static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready,
+                       unsigned flying, const qs_lane *x, const qs_lane_measurement *truth,
+                       int n_state, int n_rotors, qs_real t, qs_real dt, int first, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
     qs_lane_measurement m;
     qs_lane_command command;
-    qs_lane_mask nonfinite, held = qs_lane_splat(0) != 0;   /* none yet */
+    qs_lane_mask nonfinite;
     qs_lane diag[12];
-    int i, k, failed = 0;
-    tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
-    tick_setpoints(laws, f, count, active);
+    int i, k, per_flight, failed = 0;
+    tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &m);
+    tick_setpoints(laws, f, count, flying);
     if (sta)
         qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
                            laws->sta_attitude, &command, want_diag ? diag : NULL);
@@ -207,29 +221,33 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, const int act
                                                  laws->speed);
         nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
     }
-    for (k = 0; k < count; ++k) {   /* SE(3) keeps no diagnostics: held.diag stays zero */
+    /* every flight ticked holds its command; per flight only diagnostics and failures (SE(3)
+     * keeps no diagnostics: held.diag stays zero) */
+    per_flight = ((sta || pid) && want_diag) || (qs_lane_mask_bits(nonfinite) & ready);
+    for (k = 0; k < count && per_flight; ++k) {
         lane_flight *fk = &f[k];
-        if (!active[k] || fk->status != QS_OK)
+        if (!(ready >> k & 1))
             continue;
         if ((sta || pid) && want_diag)
             for (i = 0; i < 12; ++i)
                 fk->held.diag[i] = qs_lane_get(diag[i], k);
-        qs_lane_mask_set(&held, k, 1);
         if (qs_lane_mask_get(nonfinite, k))
             fk->status = QS_DOMAIN_NONFINITE;
         failed |= fk->status != QS_OK;
     }
-    tick_close(laws, f, count, held, held, truth != NULL, n_rotors);
+    tick_close(laws, qs_lane_mask_from_flags(ready), qs_lane_mask_from_flags(ready),
+               truth != NULL, n_rotors);
     return failed;
 }
 
-/* One control tick of the paper's laws for the flights still flying (sim.c's
- * qs_sim_control_tick_seen): what each flight sees (tick_measurement), the domain check of
- * qs_controller_update_split, the law over lanes and, on the rigid body, the body moment of its
- * Euler-angle accelerations and the mixer over lanes (qs_command_to_rotor_speeds); then per flight
- * the diagnostics and the finiteness of the plant input, and over lanes the held command. Returns
- * 1 when some flight's tick failed. */
-static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int active[QS_W],
+/* One control tick of the paper's laws for the flights `ready` (still flying, in the domain at
+ * the tick: bit k for flight k) (sim.c's qs_sim_control_tick_seen): what each flight sees
+ * (tick_measurement), the domain check of qs_controller_update_split, the law over lanes and, on
+ * the rigid body, the body moment of its Euler-angle accelerations and the mixer over lanes
+ * (qs_command_to_rotor_speeds); then the diagnostics, the statuses and the finiteness of the plant
+ * input, per flight where a flight needs them (the usual tick is masks only), and over lanes the
+ * held command. Returns 1 when some flight's tick failed. */
+static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready, unsigned flying,
                      const qs_lane *x, const qs_lane_measurement *truth, int n_state,
                      int n_rotors, qs_real t, qs_real dt, int want_diag)
 {
@@ -237,17 +255,18 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int activ
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
-    qs_lane_mask tilt, nonfinite, held = qs_lane_splat(0) != 0, ticked = held;   /* none yet */
+    qs_lane_mask tilt, nonfinite;
     int status[QS_W], k, failed = 0;
-    tick_measurement(laws, f, count, active, x, n_state, n_rotors, truth, t, &m);
-    tick_setpoints(laws, f, count, active);
+    unsigned no_thrust, tilted, held;
+    tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &m);
+    tick_setpoints(laws, f, count, flying);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
-        qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, want_diag,
-                             &command, diag, status);
+        no_thrust = qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp,
+                                         want_diag, &command, diag, status);
     else
-        qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp, &command,
-                             diag, status);
+        no_thrust = qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp,
+                                         &command, diag, status);
     laws->input[QS_U] = command.thrust;
     laws->input[QS_TAU_THETA] = command.torque[0];
     laws->input[QS_TAU_PHI] = command.torque[1];
@@ -260,12 +279,17 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int activ
                                                  laws->speed);
         nonfinite |= qs_lane_nonfinite(laws->speed, n_rotors);
     }
-    for (k = 0; k < count; ++k) {
+    /* every flight ticked; those tilted or without thrust hold their last command (statuses
+     * QS_DOMAIN_TILT, status[k]); per flight only diagnostics and failures */
+    tilted = qs_lane_mask_bits(tilt);
+    held = ready & ~(tilted | no_thrust);
+    for (k = 0; k < count && (want_diag || ((tilted | no_thrust | qs_lane_mask_bits(nonfinite))
+                                            & ready)); ++k) {
         lane_flight *fk = &f[k];
         int j;
-        if (!active[k] || fk->status != QS_OK)
+        if (!(ready >> k & 1))
             continue;
-        if (qs_lane_mask_get(tilt, k)) {
+        if (tilted >> k & 1) {
             fk->status = QS_DOMAIN_TILT;
         } else {
             if (want_diag)
@@ -273,15 +297,12 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, const int activ
                     fk->held.diag[j] = qs_lane_get(diag[j], k);
             fk->status = status[k];
         }
-        if (fk->status == QS_OK) {
-            qs_lane_mask_set(&held, k, 1);
-            if (qs_lane_mask_get(nonfinite, k))
-                fk->status = QS_DOMAIN_NONFINITE;
-        }
-        qs_lane_mask_set(&ticked, k, 1);
+        if (fk->status == QS_OK && qs_lane_mask_get(nonfinite, k))
+            fk->status = QS_DOMAIN_NONFINITE;
         failed |= fk->status != QS_OK;
     }
-    tick_close(laws, f, count, held, ticked, truth != NULL, n_rotors);
+    tick_close(laws, qs_lane_mask_from_flags(held), qs_lane_mask_from_flags(ready),
+               truth != NULL, n_rotors);
     return failed;
 }
 

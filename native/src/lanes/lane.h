@@ -120,6 +120,12 @@ static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
     return !mask;
 }
 
+/* the mask whose lane k is set where bit k of flags is (qs_lane_mask_bits' inverse) */
+static inline qs_lane_mask qs_lane_mask_from_flags(unsigned flags)
+{
+    return (int)(flags & 1);
+}
+
 #else /* QS_W > 1: GCC vector extensions */
 
 #if !defined(__GNUC__)
@@ -230,6 +236,16 @@ static inline void qs_lane_mask_set(qs_lane_mask *mask, int lane, int on)
 static inline qs_lane_mask qs_lane_mask_not(qs_lane_mask mask)
 {
     return ~mask;
+}
+
+typedef char qs_lane_width_within_flags[QS_W <= 8 ? 1 : -1];   /* a group's flights as bits */
+
+static inline qs_lane_mask qs_lane_mask_from_flags(unsigned flags)
+{
+    static const qs_real_int bit_of_lane[8] = {1, 2, 4, 8, 16, 32, 64, 128};
+    qs_lane_mask bits;
+    memcpy(&bits, bit_of_lane, sizeof bits);
+    return (bits & (qs_real_int)flags) != 0;
 }
 
 #endif /* QS_W */

@@ -754,6 +754,7 @@ static inline int qs_lane_paper_prefix(qs_lane_tick *k, const qs_lane_law_params
                                        int status[QS_W], qs_lane_thrust_domain *domain)
 {
     const qs_lane zero = qs_lane_splat(0);
+    unsigned no_thrust;
     int i, lane;
     command->kind = QS_COMMAND_EULER;
     for (i = 0; i < 12; ++i)
@@ -767,8 +768,9 @@ static inline int qs_lane_paper_prefix(qs_lane_tick *k, const qs_lane_law_params
     command->torque[2] = qs_lane_yaw_torque(&p->yaw, sp, m->euler[2], m->euler_rate[2],
                                             &diag[QS_DIAG_S_PSI]);
     domain->no_thrust = p->model.g + k->r[0] <= 0;
+    no_thrust = qs_lane_mask_bits(domain->no_thrust);
     for (lane = 0; lane < QS_W; ++lane)
-        status[lane] = qs_lane_mask_get(domain->no_thrust, lane) ? QS_DOMAIN_THRUST : QS_OK;
+        status[lane] = no_thrust >> lane & 1 ? QS_DOMAIN_THRUST : QS_OK;
     if (!qs_lane_any(qs_lane_mask_not(domain->no_thrust))) {
         command->torque[0] = command->torque[1] = zero;
         return 0;
@@ -796,8 +798,8 @@ static inline void qs_lane_paper_suffix(const qs_lane_thrust_domain *domain,
 
 /* The paper's FTSMC controller: altitude, yaw and the FTSMC on both horizontal channels, with the
  * nominal, measured or observed acceleration; the desired angles of eq. (16) only when
- * want_diag. */
-static inline void qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
+ * want_diag. Returns the lanes outside the thrust's domain (status QS_DOMAIN_THRUST) as bits. */
+static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
                                         qs_real t_whole, qs_real t_fraction, qs_real dt,
                                         const qs_lane_measurement *m, const qs_lane_setpoint *sp,
                                         int want_diag, qs_lane_command *command,
@@ -809,7 +811,7 @@ static inline void qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law
     qs_lane nominal[2];
     if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ftsmc.frame, command, diag,
                               status, &domain))
-        return;
+        return qs_lane_mask_bits(domain.no_thrust);
     if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
         qs_lane_measured_acceleration(&k);
     else if (p->ftsmc.acceleration == QS_ACCELERATION_OBSERVER)
@@ -832,10 +834,12 @@ static inline void qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law
     diag[QS_DIAG_R_DDOT] = k.r[2];
     memory->initialised = 1;
     qs_lane_paper_suffix(&domain, command, diag);
+    return qs_lane_mask_bits(domain.no_thrust);
 }
 
-/* The paper's NTSMC controller: altitude, yaw and the NTSMC cascade on both horizontal channels. */
-static inline void qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
+/* The paper's NTSMC controller: altitude, yaw and the NTSMC cascade on both horizontal channels.
+ * Returns the lanes outside the thrust's domain as bits (qs_lane_ftsmc_update). */
+static inline unsigned qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
                                         qs_real t_whole, qs_real t_fraction, qs_real dt,
                                         const qs_lane_measurement *m, const qs_lane_setpoint *sp,
                                         qs_lane_command *command, qs_lane diag[12],
@@ -845,11 +849,12 @@ static inline void qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law
     qs_lane_thrust_domain domain;
     if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ntsmc.frame, command, diag,
                               status, &domain))
-        return;
+        return qs_lane_mask_bits(domain.no_thrust);
     command->torque[1] = qs_lane_ntsmc_channel(&k, memory, dt, QS_Y, diag);
     command->torque[0] = qs_lane_ntsmc_channel(&k, memory, dt, QS_X, diag);
     memory->initialised = 1;
     qs_lane_paper_suffix(&domain, command, diag);
+    return qs_lane_mask_bits(domain.no_thrust);
 }
 
 #endif /* QUADSMC_PAPER_LAWS_LANE_H */

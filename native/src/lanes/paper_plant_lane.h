@@ -11,9 +11,12 @@
 #include "euler_lane.h"
 #include "lane_sincos.h"
 
-/* qs_plant_params, one lane per flight */
+/* qs_plant_params, one lane per flight, and the lanes whose flight has drag (drag_on; any_drag:
+ * some lane) */
 typedef struct {
     qs_lane m, g, d_xy, d_z, cd_area, air_density;
+    qs_lane_mask drag_on;
+    int any_drag;
 } qs_plant_lanes;
 
 /* Lane i from plants[i * stride bytes] (count flights; the rest repeat the first). */
@@ -26,6 +29,8 @@ static inline void qs_plant_lanes_gather(qs_plant_lanes *p, const qs_plant_param
     p->d_z = qs_lane_gather(&plants->d_z, stride, count, plants->d_z);
     p->cd_area = qs_lane_gather(&plants->cd_area, stride, count, plants->cd_area);
     p->air_density = qs_lane_gather(&plants->air_density, stride, count, plants->air_density);
+    p->drag_on = (p->d_xy != 0) | (p->d_z != 0) | (p->cd_area != 0);
+    p->any_drag = qs_lane_any(p->drag_on);
 }
 
 /* Drag acceleration from the air-relative velocity v_a = v - W: linear rotor drag
@@ -64,7 +69,6 @@ static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_la
                                             const qs_lane wind[3], qs_lane state_dot[12])
 {
     const qs_lane thrust_accel = input[QS_U] / p->m;
-    const qs_lane_mask drag_on = (p->d_xy != 0) | (p->d_z != 0) | (p->cd_area != 0);
     qs_lane st, ct, sp, cp, b3[3], drag[3];
     int i;
     qs_lane_sincos(state[QS_THETA], &st, &ct);
@@ -72,10 +76,10 @@ static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_la
     b3[0] = -st;
     b3[1] = ct * sp;
     b3[2] = ct * cp;
-    if (qs_lane_any(drag_on)) {
+    if (p->any_drag) {
         qs_lane_drag_accel(p, state, b3, wind, drag);
         for (i = 0; i < 3; ++i)
-            drag[i] = qs_lane_select(drag_on, drag[i], qs_lane_splat(0));
+            drag[i] = qs_lane_select(p->drag_on, drag[i], qs_lane_splat(0));
     } else {
         for (i = 0; i < 3; ++i)
             drag[i] = qs_lane_splat(0);
