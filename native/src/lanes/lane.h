@@ -250,6 +250,14 @@ static inline qs_lane_mask qs_lane_mask_from_flags(unsigned flags)
 
 #endif /* QS_W */
 
+/* The kernel's pieces that run every step, inlined into it at W lanes (GCC's -O3 leaves them out
+ * of line by their size); at one lane the compiler's choice, which keeps the flight code small. */
+#if QS_W > 1 && defined(__GNUC__)
+#define QS_LANE_STEP static inline __attribute__((always_inline))
+#else
+#define QS_LANE_STEP static inline
+#endif
+
 /* Per-lane fields: lane i of the result is the qs_real at byte offset i * stride from base (a
  * field of an array of structs, or stride sizeof(qs_real) for a plain array); lanes at or beyond
  * count get fill. */

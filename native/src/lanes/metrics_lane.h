@@ -114,8 +114,8 @@ static inline qs_lane qs_lane_metrics_band(qs_lane settled_since, qs_lane abs_e,
 
 /* One sample of a regulated axis (metrics.c's qs_axis_metrics_update): IAE, ISE, ITAE by the
  * trapezoidal rule on the samples; e = value - reference, the reference at the sample's time. */
-static inline void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane value,
-                                        qs_lane reference)
+QS_LANE_STEP void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane value,
+                                       qs_lane reference)
 {
     const qs_lane e = value - reference;
     const qs_lane abs_e = qs_lane_abs(e);

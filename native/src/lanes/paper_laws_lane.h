@@ -355,10 +355,10 @@ static inline void qs_lane_known_disturbances(qs_lane_tick *k, qs_real t_whole,
 
 /* The tick's frame, tracking errors, reference derivatives and known disturbances (gamma_orders
  * of them; and l_g = Gamma(t) for an NTSMC that reads it). */
-static inline void qs_lane_tick_init(qs_lane_tick *k, const qs_lane_law_params *p,
-                                     const qs_lane_measurement *m, const qs_lane_setpoint *sp,
-                                     qs_real t_whole, qs_real t_fraction, int frame,
-                                     int gamma_orders)
+QS_LANE_STEP void qs_lane_tick_init(qs_lane_tick *k, const qs_lane_law_params *p,
+                                    const qs_lane_measurement *m, const qs_lane_setpoint *sp,
+                                    qs_real t_whole, qs_real t_fraction, int frame,
+                                    int gamma_orders)
 {
     const qs_lane *ref[3] = {sp->acceleration, sp->jerk, sp->snap};
     int i;
@@ -490,8 +490,8 @@ static inline qs_lane qs_lane_ftsmc_reaching_law(const qs_lane_ftsmc_channel *c,
  * observer's estimate of the disturbance's rate is added to a_dot; otherwise a_dot and F stay the
  * model's (the disturbance is taken as slow). The printed pitch form is eq. (42) as printed:
  * cos^2(phi) and -e_dot_x. The desired angle of eq. (16), a diagnostic, only when want_angle_d. */
-static inline void qs_lane_ftsmc_channel_update(const qs_lane_tick *k, int axis,
-                                                int want_angle_d, qs_lane_ftsmc_outputs *out)
+QS_LANE_STEP void qs_lane_ftsmc_channel_update(const qs_lane_tick *k, int axis,
+                                               int want_angle_d, qs_lane_ftsmc_outputs *out)
 {
     const qs_lane_law_params *p = k->p;
     const int is_y = axis == QS_Y;

@@ -64,9 +64,9 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
  *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
  * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
  * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had). */
-static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lane state[12],
-                                            const qs_lane input[4], const qs_lane gamma[6],
-                                            const qs_lane wind[3], qs_lane state_dot[12])
+QS_LANE_STEP void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lane state[12],
+                                           const qs_lane input[4], const qs_lane gamma[6],
+                                           const qs_lane wind[3], qs_lane state_dot[12])
 {
     const qs_lane thrust_accel = input[QS_U] / p->m;
     qs_lane st, ct, sp, cp, b3[3], drag[3];
