@@ -307,6 +307,19 @@ def to_c_array(scenarios: Sequence[Scenario], controller: str):
     return array
 
 
+def seeded_array(scenario: Scenario, controller: str, seeds: Sequence[int]):
+    """A qs_scenario[] of one controller: the scenario once per seed, sim.seed replaced, as
+    to_c_array gives it for the scenario with each seed, at the cost of one conversion."""
+    one = to_c(scenario, controller)
+    array = ffi.new("qs_scenario[]", len(seeds))
+    for i, seed in enumerate(seeds):
+        array[i] = one[0]
+        array[i].seed = seed
+    if one in _KEEP_ALIVE:
+        _KEEP_ALIVE[array] = list(_KEEP_ALIVE[one])
+    return array
+
+
 def reference_samples(scenario: Scenario, t: np.ndarray) -> np.ndarray:
     """The scenario's reference (x_d, y_d, z_d, psi_d) at the times t, as the core evaluates it:
     an (n, 4) array."""

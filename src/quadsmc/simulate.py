@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -90,26 +90,57 @@ def _number(v: float) -> Optional[float]:
     return v if np.isfinite(v) else None
 
 
+def metric_fields() -> Tuple[Tuple[str, Tuple[str, str]], ...]:
+    """Every metric of metrics.json in its order, flattened (x.iae, ..., controls.u.effort, ...,
+    tracking.rms_position, ...), with the field of the core's qs_run_metrics_result it is: the
+    axes' and controls' their own, the tracking block's per-axis errors the axes' rmse and
+    max_abs_error."""
+    return _METRIC_FIELDS
+
+
+def _tracking_field(name: str) -> Tuple[str, str]:
+    axis = name[4:]
+    if axis in ("x", "y", "z"):
+        return (axis, "rmse" if name.startswith("rms_") else "max_abs_error")
+    return ("tracking", name)
+
+
+_METRIC_FIELDS = tuple(
+    [(f"{a}.{k}", (a, k)) for a in AXES for k in AXIS_METRICS]
+    + [(f"controls.{c}.{k}", (c, k)) for c in CONTROLS for k in CONTROL_METRICS]
+    + [(f"tracking.{k}", _tracking_field(k)) for k in TRACKING_METRICS])
+NEVER_SETTLED = ("settling_time_2pct", "settling_time_5pct")   # negative: never settled
+
+
 def metrics_dict(summary, controller: str, scenario_name: str) -> Dict[str, Any]:
-    """The metrics.json structure of one run (settling times are None when never settled)."""
+    """The metrics.json structure of one run (settling times are None when never settled, any
+    value not finite is None)."""
     m = summary.metrics
     out: Dict[str, Any] = {"controller": controller, "scenario": scenario_name}
-    for axis in AXES:
-        a = getattr(m, axis)
-        entry = {k: _number(getattr(a, k)) for k in AXIS_METRICS}
-        for k in ("settling_time_2pct", "settling_time_5pct"):
-            if entry[k] is not None and entry[k] < 0:
-                entry[k] = None
-        out[axis] = entry
-    out["controls"] = {c: {k: _number(getattr(getattr(m, c), k)) for k in CONTROL_METRICS}
-                       for c in CONTROLS}
-    tr = m.tracking
-    out["tracking"] = {"rms_position": _number(tr.rms_position),
-                       "max_position": _number(tr.max_position),
-                       **{f"rms_{a}": _number(getattr(m, a).rmse) for a in "xyz"},
-                       **{f"max_{a}": _number(getattr(m, a).max_abs_error) for a in "xyz"},
-                       "rms_yaw": _number(tr.rms_yaw), "max_yaw": _number(tr.max_yaw),
-                       "saturated_fraction": _number(tr.saturated_fraction)}
+    for name, (block, key) in metric_fields():
+        value = _number(getattr(getattr(m, block), key))
+        if key in NEVER_SETTLED and value is not None and value < 0:
+            value = None
+        *parents, leaf = name.split(".")
+        node = out
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def metric_table(summaries, n: int) -> np.ndarray:
+    """The metrics of summaries[0 .. n) (a qs_run_summary[]) as an (n, metrics) array in
+    metric_fields' order: metrics_dict's values, None as NaN, read from the array's memory."""
+    size = ffi.sizeof("qs_run_summary")
+    memory = ffi.buffer(summaries, n * size)
+    out = np.empty((n, len(_METRIC_FIELDS)))
+    for j, (_, (block, key)) in enumerate(_METRIC_FIELDS):   # qs_real is double here
+        offset = ffi.offsetof("qs_run_summary", "metrics", block, key)
+        out[:, j] = np.ndarray((n,), np.float64, memory, offset, (size,))
+        if key in NEVER_SETTLED:
+            out[out[:, j] < 0, j] = np.nan
+    out[~np.isfinite(out)] = np.nan
     return out
 
 

@@ -20,13 +20,11 @@ from .. import core, isa
 from .._core import ffi, lib
 from ..limits import MEMORY_SHARE, available_memory, check_memory, human_bytes
 from ..scenario import Scenario, ScenarioError, load_scenario, scenario_to_toml, with_values
-from ..simulate import metrics_dict
+from ..simulate import metric_fields, metric_table
 from .dists import Vary
 
 ENVELOPE_HZ = 5.0      # x, y, z kept at about this rate for envelope.png
 ENVELOPE_COLUMNS = (1, 2, 3)   # x, y, z in a record
-AXES = ("x", "y", "z", "psi")
-CONTROLS = ("u", "tau_theta", "tau_phi", "tau_psi")
 BATCH_CANCELLED = -2   # qs_batch_run_isa: the cancel flag stopped the batch
 TRAJECTORY_DTYPE = np.float32
 ENVELOPE_DTYPE = np.float32
@@ -38,22 +36,8 @@ class Cancelled(Exception):
 
 def metric_names() -> List[str]:
     """Every metric of a run's metrics.json, flattened: x.iae, ..., controls.u.effort, ...,
-    tracking.rms_position, ..."""
-    from ..simulate import AXIS_METRICS, CONTROL_METRICS, TRACKING_METRICS
-    return ([f"{a}.{m}" for a in AXES for m in AXIS_METRICS]
-            + [f"controls.{c}.{m}" for c in CONTROLS for m in CONTROL_METRICS]
-            + [f"tracking.{m}" for m in TRACKING_METRICS])
-
-
-def flatten_metrics(metrics: Dict[str, Any]) -> List[float]:
-    """A metrics.json dict as the row of metric_names(); None becomes NaN."""
-    out = []
-    for name in metric_names():
-        node: Any = metrics
-        for part in name.split("."):
-            node = node[part]
-        out.append(np.nan if node is None else float(node))
-    return out
+    tracking.rms_position, ... (simulate.metric_fields)."""
+    return [name for name, _ in metric_fields()]
 
 
 @dataclass(frozen=True)
@@ -299,12 +283,22 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
     layout = layout if layout is not None else plan(spec, base)
     check_chunk_memory(spec, layout)
     runs = spec.chunk_runs(chunk)
-    scenarios = run_scenarios(spec, base, draw_all(spec), runs)
-    recordings = [recording(sc, spec.keep_hz) for sc in scenarios]
+    seeds = run_seeds(spec.seed, runs)
+    if spec.varies:
+        scenarios = [run_scenario(base, draw_all(spec), r, s) for r, s in zip(runs, seeds)]
+        recordings = [recording(sc, spec.keep_hz) for sc in scenarios]
+
+        def c_array(members: List[int], controller: str):
+            return core.to_c_array([scenarios[i] for i in members], controller)
+    else:   # the runs differ in their seed only (plan): one conversion, copied with each seed
+        recordings = [recording(base, spec.keep_hz)] * len(runs)
+
+        def c_array(members: List[int], controller: str):
+            return core.seeded_array(base, controller, [seeds[i] for i in members])
     groups: Dict[int, List[int]] = {}
     for i, rec in enumerate(recordings):   # one batch per record spacing
         groups.setdefault(rec.every, []).append(i)
-    n, names = len(scenarios), metric_names()
+    n, names = len(runs), metric_names()
     arrays: Dict[str, np.ndarray] = {}
     for controller in spec.controllers:
         metrics = np.empty((n, len(names)))
@@ -319,10 +313,10 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
         for every, members in groups.items():
             _check_cancel(cancel)
             capacity = max(recordings[i].count for i in members)
-            c_array = core.to_c_array([scenarios[i] for i in members], controller)
+            flights = c_array(members, controller)
             records = np.full((len(members), capacity, lib.QS_NRECORD), np.nan)
             summaries = ffi.new("qs_run_summary[]", len(members))
-            code, lanes = isa.batch_run(c_array, len(members), threads, summaries,
+            code, lanes = isa.batch_run(flights, len(members), threads, summaries,
                                         ffi.cast("qs_record *", ffi.from_buffer(records)),
                                         capacity, every, cancel, at=used)
             in_lanes += lanes
@@ -332,9 +326,9 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
                 raise ScenarioError(f"chunk {chunk}: the batch core refused {code} of its runs "
                                     "(status {}); the runs passed validation, so this is a bug"
                                     .format(code if code < 0 else "configuration or capacity"))
+            metrics[members] = metric_table(summaries, len(members))
             for k, i in enumerate(members):
                 s = summaries[k]
-                metrics[i] = flatten_metrics(metrics_dict(s, controller, base.name))
                 status[i], fail_time[i], n_records[i] = s.status, s.fail_time, s.n_records
                 t_end[i] = recordings[i].t_end if s.status == 0 else s.fail_time
                 _envelope(records[k], int(s.n_records), recordings[i], s.status == 0,
@@ -352,7 +346,7 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
         if trajectories is not None:
             arrays[f"trajectories_{controller}"] = trajectories
     arrays["runs"] = np.array(list(runs), dtype=np.int64)
-    arrays["seeds"] = np.array(run_seeds(spec.seed, runs), dtype=np.uint64)
+    arrays["seeds"] = np.array(seeds, dtype=np.uint64)
     arrays["identity"] = np.array(chunk_identity(spec, chunk))
     return ChunkResult(arrays)
 
