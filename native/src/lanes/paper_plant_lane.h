@@ -63,10 +63,11 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
  *   m x_ddot = -u sin(theta),  m y_ddot = u cos(theta) sin(phi),
  *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
  * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
- * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had). */
-QS_LANE_STEP void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lane state[12],
-                                           const qs_lane input[4], const qs_lane gamma[6],
-                                           const qs_lane wind[3], qs_lane state_dot[12])
+ * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had):
+ * the second-order rows, accel[i] = state_dot[6 + i] (the first six are the velocities). */
+QS_LANE_STEP void qs_lane_paper_accelerations(const qs_plant_lanes *p, const qs_lane state[12],
+                                              const qs_lane input[4], const qs_lane gamma[6],
+                                              const qs_lane wind[3], qs_lane accel[6])
 {
     const qs_lane thrust_accel = input[QS_U] / p->m;
     qs_lane st, ct, sp, cp, b3[3], drag[3];
@@ -84,36 +85,58 @@ QS_LANE_STEP void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lan
         for (i = 0; i < 3; ++i)
             drag[i] = qs_lane_splat(0);
     }
+    accel[QS_X_DOT - 6] = -thrust_accel * st + gamma[0] + drag[0];
+    accel[QS_Y_DOT - 6] = thrust_accel * ct * sp + gamma[1] + drag[1];
+    accel[QS_Z_DOT - 6] = thrust_accel * ct * cp - p->g + gamma[2] + drag[2];
+    accel[QS_THETA_DOT - 6] = input[QS_TAU_THETA] + gamma[3];
+    accel[QS_PHI_DOT - 6] = input[QS_TAU_PHI] + gamma[4];
+    accel[QS_PSI_DOT - 6] = input[QS_TAU_PSI] + gamma[5];
+}
+
+/* eq. (1) whole: the velocities, then the accelerations */
+static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_lane state[12],
+                                            const qs_lane input[4], const qs_lane gamma[6],
+                                            const qs_lane wind[3], qs_lane state_dot[12])
+{
+    int i;
     for (i = 0; i < 6; ++i)
         state_dot[i] = state[i + 6];
-    state_dot[QS_X_DOT] = -thrust_accel * st + gamma[0] + drag[0];
-    state_dot[QS_Y_DOT] = thrust_accel * ct * sp + gamma[1] + drag[1];
-    state_dot[QS_Z_DOT] = thrust_accel * ct * cp - p->g + gamma[2] + drag[2];
-    state_dot[QS_THETA_DOT] = input[QS_TAU_THETA] + gamma[3];
-    state_dot[QS_PHI_DOT] = input[QS_TAU_PHI] + gamma[4];
-    state_dot[QS_PSI_DOT] = input[QS_TAU_PSI] + gamma[5];
+    qs_lane_paper_accelerations(p, state, input, gamma, wind, state_dot + 6);
 }
 
 /* Classical fourth-order Runge-Kutta over [t, t + h] of eq. (1), input held, disturbances and
  * wind at t, t + h/2 and t + h (sim/sim.c gives them; the same operations, in the same order, as
- * its step of any plant). */
+ * its step of any plant). The stages' first six rates are their states' velocities, read where
+ * they are: stage j's k_j = (v_j, a_j) with v_1 = the velocity of x and v_j that of stage j's
+ * state s_j (x + c h k_(j-1)). */
 static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const qs_lane input[4],
                                      const qs_lane gamma_0[6], const qs_lane gamma_half[6],
                                      const qs_lane gamma_1[6], const qs_lane wind_0[3],
                                      const qs_lane wind_half[3], const qs_lane wind_1[3],
                                      qs_lane x[12])
 {
-    qs_lane k1[12], k2[12], k3[12], k4[12], tmp[12];
+    qs_lane a1[6], a2[6], a3[6], a4[6], s2[12], s3[12], s4[12];
     int i;
-    qs_lane_paper_derivative(p, x, input, gamma_0, wind_0, k1);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k1[i];
-    qs_lane_paper_derivative(p, tmp, input, gamma_half, wind_half, k2);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + QS_R(0.5) * h * k2[i];
-    qs_lane_paper_derivative(p, tmp, input, gamma_half, wind_half, k3);
-    for (i = 0; i < 12; ++i) tmp[i] = x[i] + h * k3[i];
-    qs_lane_paper_derivative(p, tmp, input, gamma_1, wind_1, k4);
-    for (i = 0; i < 12; ++i)
-        x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    qs_lane_paper_accelerations(p, x, input, gamma_0, wind_0, a1);
+    for (i = 0; i < 6; ++i) {
+        s2[i] = x[i] + QS_R(0.5) * h * x[i + 6];
+        s2[i + 6] = x[i + 6] + QS_R(0.5) * h * a1[i];
+    }
+    qs_lane_paper_accelerations(p, s2, input, gamma_half, wind_half, a2);
+    for (i = 0; i < 6; ++i) {
+        s3[i] = x[i] + QS_R(0.5) * h * s2[i + 6];
+        s3[i + 6] = x[i + 6] + QS_R(0.5) * h * a2[i];
+    }
+    qs_lane_paper_accelerations(p, s3, input, gamma_half, wind_half, a3);
+    for (i = 0; i < 6; ++i) {
+        s4[i] = x[i] + h * s3[i + 6];
+        s4[i + 6] = x[i + 6] + h * a3[i];
+    }
+    qs_lane_paper_accelerations(p, s4, input, gamma_1, wind_1, a4);
+    for (i = 0; i < 6; ++i)   /* the positions first: they read the velocities of x */
+        x[i] += h / 6 * (x[i + 6] + 2 * s2[i + 6] + 2 * s3[i + 6] + s4[i + 6]);
+    for (i = 0; i < 6; ++i)
+        x[i + 6] += h / 6 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
 }
 
 /* The paper plant's domain at every lane (plant.c's qs_plant_status is this at one lane): a state
