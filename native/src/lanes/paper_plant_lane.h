@@ -11,10 +11,11 @@
 #include "euler_lane.h"
 #include "lane_sincos.h"
 
-/* qs_plant_params, one lane per flight, and the lanes whose flight has drag (drag_on; any_drag:
- * some lane) */
+/* qs_plant_params, one lane per flight, with what the drag reads of them taken once (the same
+ * bits as per call), and the lanes whose flight has drag (drag_on; any_drag: some lane) */
 typedef struct {
     qs_lane m, g, d_xy, d_z, cd_area, air_density;
+    qs_lane inverse_m, axial_drag;   /* 1 / m, d_z - d_xy */
     qs_lane_mask drag_on;
     int any_drag;
 } qs_plant_lanes;
@@ -29,6 +30,8 @@ static inline void qs_plant_lanes_gather(qs_plant_lanes *p, const qs_plant_param
     p->d_z = qs_lane_gather(&plants->d_z, stride, count, plants->d_z);
     p->cd_area = qs_lane_gather(&plants->cd_area, stride, count, plants->cd_area);
     p->air_density = qs_lane_gather(&plants->air_density, stride, count, plants->air_density);
+    p->inverse_m = 1 / p->m;
+    p->axial_drag = p->d_z - p->d_xy;
     p->drag_on = (p->d_xy != 0) | (p->d_z != 0) | (p->cd_area != 0);
     p->any_drag = qs_lane_any(p->drag_on);
 }
@@ -40,7 +43,7 @@ static inline void qs_plant_lanes_gather(qs_plant_lanes *p, const qs_plant_param
 static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane state[12],
                                       const qs_lane b3[3], const qs_lane wind[3], qs_lane accel[3])
 {
-    const qs_lane inv_m = 1 / p->m;
+    const qs_lane inv_m = p->inverse_m;
     qs_lane va[3], along = qs_lane_splat(0), linear, axial, quadratic;
     int i;
     for (i = 0; i < 3; ++i) {
@@ -54,7 +57,7 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
                                    * qs_lane_sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2]),
                                    quadratic);
     linear = (p->d_xy + quadratic) * inv_m;
-    axial = (p->d_z - p->d_xy) * along * inv_m;
+    axial = p->axial_drag * along * inv_m;
     for (i = 0; i < 3; ++i)
         accel[i] = -(linear * va[i] + axial * b3[i]);
 }
@@ -64,12 +67,13 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
  *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
  * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
  * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had):
- * the second-order rows, accel[i] = state_dot[6 + i] (the first six are the velocities). */
+ * the second-order rows, accel[i] = state_dot[6 + i] (the first six are the velocities), with
+ * the thrust's acceleration u / m given (the input is held over a step). */
 QS_LANE_STEP void qs_lane_paper_accelerations(const qs_plant_lanes *p, const qs_lane state[12],
-                                              const qs_lane input[4], const qs_lane gamma[6],
-                                              const qs_lane wind[3], qs_lane accel[6])
+                                              qs_lane thrust_accel, const qs_lane input[4],
+                                              const qs_lane gamma[6], const qs_lane wind[3],
+                                              qs_lane accel[6])
 {
-    const qs_lane thrust_accel = input[QS_U] / p->m;
     qs_lane st, ct, sp, cp, b3[3], drag[3];
     int i;
     qs_lane_sincos(state[QS_THETA], &st, &ct);
@@ -101,7 +105,7 @@ static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_la
     int i;
     for (i = 0; i < 6; ++i)
         state_dot[i] = state[i + 6];
-    qs_lane_paper_accelerations(p, state, input, gamma, wind, state_dot + 6);
+    qs_lane_paper_accelerations(p, state, input[QS_U] / p->m, input, gamma, wind, state_dot + 6);
 }
 
 /* Classical fourth-order Runge-Kutta over [t, t + h] of eq. (1), input held, disturbances and
@@ -115,24 +119,25 @@ static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const q
                                      const qs_lane wind_half[3], const qs_lane wind_1[3],
                                      qs_lane x[12])
 {
+    const qs_lane thrust_accel = input[QS_U] / p->m;
     qs_lane a1[6], a2[6], a3[6], a4[6], s2[12], s3[12], s4[12];
     int i;
-    qs_lane_paper_accelerations(p, x, input, gamma_0, wind_0, a1);
+    qs_lane_paper_accelerations(p, x, thrust_accel, input, gamma_0, wind_0, a1);
     for (i = 0; i < 6; ++i) {
         s2[i] = x[i] + QS_R(0.5) * h * x[i + 6];
         s2[i + 6] = x[i + 6] + QS_R(0.5) * h * a1[i];
     }
-    qs_lane_paper_accelerations(p, s2, input, gamma_half, wind_half, a2);
+    qs_lane_paper_accelerations(p, s2, thrust_accel, input, gamma_half, wind_half, a2);
     for (i = 0; i < 6; ++i) {
         s3[i] = x[i] + QS_R(0.5) * h * s2[i + 6];
         s3[i + 6] = x[i + 6] + QS_R(0.5) * h * a2[i];
     }
-    qs_lane_paper_accelerations(p, s3, input, gamma_half, wind_half, a3);
+    qs_lane_paper_accelerations(p, s3, thrust_accel, input, gamma_half, wind_half, a3);
     for (i = 0; i < 6; ++i) {
         s4[i] = x[i] + h * s3[i + 6];
         s4[i + 6] = x[i + 6] + h * a3[i];
     }
-    qs_lane_paper_accelerations(p, s4, input, gamma_1, wind_1, a4);
+    qs_lane_paper_accelerations(p, s4, thrust_accel, input, gamma_1, wind_1, a4);
     for (i = 0; i < 6; ++i)   /* the positions first: they read the velocities of x */
         x[i] += h / 6 * (x[i + 6] + 2 * s2[i + 6] + 2 * s3[i + 6] + s4[i + 6]);
     for (i = 0; i < 6; ++i)
