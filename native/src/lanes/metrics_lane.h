@@ -10,7 +10,8 @@
  * stops meaning anything. The integer counters that differ per flight (sign_changes, last_sign)
  * are lanes of exact small integers in double. Every branch on the data of the scalar code is a
  * select on the same comparison, so a lane takes the scalar path's values bit for bit; the
- * control ticks (tracking.ticks, saturated_ticks) are not here: they stay per flight.
+ * control ticks (tracking.ticks, saturated_ticks) are not here: the kernel's ticks count them
+ * over lanes (fly_lanes_ticks.h's tick_close) and give them to a flight at its end.
  */
 #ifndef QUADSMC_METRICS_LANE_H
 #define QUADSMC_METRICS_LANE_H
@@ -203,7 +204,7 @@ static inline void qs_run_metrics_lanes_update(qs_run_metrics_lanes *m, qs_real 
 
 /* --- a flight in and out of its lane: lane k of m from / to the scalar qs_run_metrics; the
  * group-wide fields (times, n) are written by put and taken by get; the control ticks are left
- * alone both ways (they stay per flight). --- */
+ * alone both ways (the kernel's ticks keep them: ticks_of_lane). --- */
 
 #if QS_W == 1
 
