@@ -51,13 +51,12 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
                                       1: the flights are looked at every step */
     qs_lane x[QS_PLANT_MAX_STATE];
-    int active[QS_W], status[QS_W], i, k, live = count;
-    unsigned flying = 0;   /* active[] as bits: bit k for flight k */
+    int status[QS_W], i, k, live = count;
+    unsigned flying = 0;   /* the flights still flying: bit k for flight k */
     size_t step;
 
     for (k = 0; k < QS_W; ++k) {
         const qs_scenario *s = sc[k < count ? k : 0];
-        active[k] = k < count;
         flying |= (unsigned)(k < count) << k;
         f[k].sc = s;
         f[k].records = k < count ? records[k] : NULL;
@@ -114,7 +113,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             unsigned ready = flying;   /* the flights in the domain: every flying one (each holds
                                           QS_OK) unless some lane is outside */
             for (k = 0; k < count && (outside || any_records || reference_per_flight); ++k) {
-                if (!active[k])
+                if (!(flying >> k & 1))
                     continue;
                 if (step > 0 && reference_per_flight
                     && f[k].sc->reference.kind != QS_REFERENCE_SETPOINT)
@@ -135,12 +134,12 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                                         plant.n_input, t, control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight && (outside || tick_failed); ++k)
-            per_flight = active[k] && (tick ? f[k].status : status[k]) != QS_OK;
+            per_flight = (flying >> k & 1) && (tick ? f[k].status : status[k]) != QS_OK;
         for (k = 0; k < count && per_flight; ++k) {
             lane_flight *fk = &f[k];
             qs_real xk[QS_PLANT_MAX_STATE], paper_buffer[12];
             const qs_real *paper = xk;   /* the paper's plant: its state */
-            if (!active[k])
+            if (!(flying >> k & 1))
                 continue;
             state_of_lane(x, plant.n_state, k, xk);
             if (plant.rigid) {   /* qs_plant_paper_state, from the lanes' measurement */
@@ -168,14 +167,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 ticks_of_lane(&laws, fk, k);
                 qs_sim_summary_exit(fk->summary, fk->sc, t, xk, paper);
                 fk->summary->n_steps = step;
-                active[k] = 0;
                 flying &= ~(1u << k);
                 --live;
             }
         }
         if (reference_per_flight && !tick)   /* for the metrics */
             for (k = 0; k < count; ++k)
-                if (active[k])
+                if (flying >> k & 1)
                     qs_lane_setpoint_put(&laws.sp, k, &f[k].sp);
         if (live > 0) {   /* the metrics of every lane still flying, in one update */
             const qs_lane *state = plant.rigid ? paper_lanes : x;
@@ -193,13 +191,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 input[i] = plant.rigid ? laws.speed[i] : laws.input[i];
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
         if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
-            winds_of_step(f, count, active, t, h, wind);
+            winds_of_step(f, count, flying, t, h, wind);
         wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, x);
         turbulence_step = turbulence_every && (step + 1) % turbulence_every == 0;
         for (k = 0; k < count && turbulence_step; ++k) {
             lane_flight *fk = &f[k];
-            if (active[k] && fk->sc->wind.turbulence && (step + 1) % fk->wind_every == 0) {
+            if ((flying >> k & 1) && fk->sc->wind.turbulence && (step + 1) % fk->wind_every == 0) {
                 qs_real v[3];
                 for (i = 0; i < 3; ++i)
                     v[i] = qs_lane_get(x[plant.velocity + i], k);
@@ -209,7 +207,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         }
     }
     for (k = 0; k < count; ++k) {
-        if (active[k]) {
+        if (flying >> k & 1) {
             qs_run_metrics_lanes_get(&metrics, k, &f[k].metrics);
             ticks_of_lane(&laws, &f[k], k);
             f[k].summary->n_steps = steps;

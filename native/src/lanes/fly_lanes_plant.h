@@ -49,9 +49,9 @@ static void stepper_rk4(lane_stepper *st, qs_lane at_t[6], qs_lane at_half[6],
 }
 
 /* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's qs_sim_step_winds, flight
- * by flight). */
-static void winds_of_step(const lane_flight *f, int count, const int active[QS_W], qs_real t,
-                          qs_real h, qs_lane wind[3][3])
+ * by flight, for the flights `flying`: bit k for flight k; the other lanes still air). */
+static void winds_of_step(const lane_flight *f, int count, unsigned flying, qs_real t, qs_real h,
+                          qs_lane wind[3][3])
 {
     int i, j, k;
     for (j = 0; j < 3; ++j)
@@ -59,7 +59,7 @@ static void winds_of_step(const lane_flight *f, int count, const int active[QS_W
             wind[j][i] = qs_lane_splat(0);
     for (k = 0; k < count; ++k) {
         qs_real w[3][3];
-        if (!active[k] || !f[k].wind.active)
+        if (!(flying >> k & 1) || !f[k].wind.active)
             continue;
         qs_sim_step_winds(&f[k].wind, &f[k].sc->wind, t, h, w);
         for (j = 0; j < 3; ++j)

@@ -110,8 +110,7 @@ static void tick_close(lane_laws *laws, qs_lane_mask held, qs_lane_mask ticked, 
     const qs_lane one = qs_lane_splat(1), zero = qs_lane_splat(0);
     hold_command(laws, held, rigid, n_rotors);
     laws->ticks += qs_lane_select(ticked, one, zero);
-    laws->saturated_ticks += qs_lane_select(ticked, qs_lane_select(laws->held_saturated, one, zero),
-                                            zero);
+    laws->saturated_ticks += qs_lane_select(ticked & laws->held_saturated, one, zero);
 }
 
 /* Flight k's control ticks from the lanes into its metrics (at its exit, or at the end). */
@@ -197,7 +196,7 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned read
     const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
     qs_lane_measurement m;
     qs_lane_command command;
-    qs_lane_mask nonfinite;
+    qs_lane_mask nonfinite, ticked;
     qs_lane diag[12];
     int i, k, per_flight, failed = 0;
     tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &m);
@@ -235,8 +234,8 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned read
             fk->status = QS_DOMAIN_NONFINITE;
         failed |= fk->status != QS_OK;
     }
-    tick_close(laws, qs_lane_mask_from_flags(ready), qs_lane_mask_from_flags(ready),
-               truth != NULL, n_rotors);
+    ticked = qs_lane_mask_from_flags(ready);
+    tick_close(laws, ticked, ticked, truth != NULL, n_rotors);
     return failed;
 }
 

@@ -800,10 +800,11 @@ static inline void qs_lane_paper_suffix(const qs_lane_thrust_domain *domain,
  * nominal, measured or observed acceleration; the desired angles of eq. (16) only when
  * want_diag. Returns the lanes outside the thrust's domain (status QS_DOMAIN_THRUST) as bits. */
 static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
-                                        qs_real t_whole, qs_real t_fraction, qs_real dt,
-                                        const qs_lane_measurement *m, const qs_lane_setpoint *sp,
-                                        int want_diag, qs_lane_command *command,
-                                        qs_lane diag[12], int status[QS_W])
+                                            qs_real t_whole, qs_real t_fraction, qs_real dt,
+                                            const qs_lane_measurement *m,
+                                            const qs_lane_setpoint *sp, int want_diag,
+                                            qs_lane_command *command, qs_lane diag[12],
+                                            int status[QS_W])
 {
     qs_lane_tick k;
     qs_lane_thrust_domain domain;
@@ -840,10 +841,10 @@ static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane
 /* The paper's NTSMC controller: altitude, yaw and the NTSMC cascade on both horizontal channels.
  * Returns the lanes outside the thrust's domain as bits (qs_lane_ftsmc_update). */
 static inline unsigned qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
-                                        qs_real t_whole, qs_real t_fraction, qs_real dt,
-                                        const qs_lane_measurement *m, const qs_lane_setpoint *sp,
-                                        qs_lane_command *command, qs_lane diag[12],
-                                        int status[QS_W])
+                                            qs_real t_whole, qs_real t_fraction, qs_real dt,
+                                            const qs_lane_measurement *m,
+                                            const qs_lane_setpoint *sp, qs_lane_command *command,
+                                            qs_lane diag[12], int status[QS_W])
 {
     qs_lane_tick k;
     qs_lane_thrust_domain domain;
