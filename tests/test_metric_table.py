@@ -23,9 +23,9 @@ def _batch(c_array, n):
 
 def _flat(summary, controller):
     """metrics_dict of one run flattened in metric_fields' order, None as NaN."""
-    out = []
+    metrics, out = metrics_dict(summary, controller, "x"), []
     for name, _ in metric_fields():
-        node = metrics_dict(summary, controller, "x")
+        node = metrics
         for part in name.split("."):
             node = node[part]
         out.append(np.nan if node is None else node)

@@ -285,7 +285,7 @@ def compute_chunk(spec: Spec, chunk: int, threads: int = 1, layout: Optional[Lay
     runs = spec.chunk_runs(chunk)
     seeds = run_seeds(spec.seed, runs)
     if spec.varies:
-        scenarios = [run_scenario(base, draw_all(spec), r, s) for r, s in zip(runs, seeds)]
+        scenarios = run_scenarios(spec, base, draw_all(spec), runs)
         recordings = [recording(sc, spec.keep_hz) for sc in scenarios]
 
         def c_array(members: List[int], controller: str):
