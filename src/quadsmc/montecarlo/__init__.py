@@ -12,6 +12,7 @@ whole as it completes, so that Ctrl-C (exit 130) or a crash loses at most the ch
 """
 from __future__ import annotations
 
+import importlib
 import os
 import threading
 from typing import Callable, Optional, Sequence
@@ -24,7 +25,6 @@ from .cluster import check_worker_memory, compute_on_cluster, connect, parse_sch
 from .dists import parse_varies
 from .engine import (Cancelled, Layout, Spec, check_chunk_memory, check_merge_memory,
                      compute_chunk, draw_all, make_spec, plan)
-from .plots import envelope_figure, distributions_figure
 from .store import (Trajectories, check_out_dir, chunk_path, locked, merge_chunks, prepare,
                     save_chunk, writing)
 from .summary import summary, write_runs_csv, write_summary
@@ -136,6 +136,9 @@ def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, 
     saved = list(range(spec.chunks - len(missing)))
     todo = sum(len(spec.chunk_runs(c)) for c in missing)
     chunks_dir = os.path.join(out_dir, "chunks")
+    # matplotlib (about 1 s to import) loads while the batch core flies, which holds no lock of
+    # Python's; an import that fails there fails again, and is reported, where the figures need it
+    threading.Thread(target=_import_quietly, args=(f"{__name__}.plots",), daemon=True).start()
     try:
         # the level is said on stderr with the progress (never in the outputs: they are the same
         # bits at every level); on a cluster each worker chooses its own
@@ -162,8 +165,16 @@ def _run(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict, 
                           "finish") from None
 
 
+def _import_quietly(name: str) -> None:
+    try:
+        importlib.import_module(name)
+    except Exception:  # noqa: BLE001 - raised again by the import that needs the module
+        pass
+
+
 def _write_outputs(out_dir: str, spec: Spec, base: Scenario, layout: Layout, draws: dict,
                    arrays: dict, log: Callable[[str], None]) -> dict:
+    from .plots import distributions_figure, envelope_figure
     meta = {"quadsmc": __version__, "scenario": base.name, "runs": spec.runs, "seed": spec.seed,
             "controllers": list(spec.controllers), "varies": [v.text() for v in spec.varies],
             "chunk_size": spec.chunk_size, "chunks": spec.chunks}

@@ -33,30 +33,37 @@ def _status_text(code: int) -> str:
     return "ok" if code == 0 else STATUS_CAUSES.get(int(code), f"status {int(code)}")
 
 
+def _float_cells(values: np.ndarray) -> list:
+    """_fmt of every value of a float column at once: repr, '' where not finite."""
+    return [repr(v) if math.isfinite(v) else "" for v in np.asarray(values, float).tolist()]
+
+
 def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seeds: np.ndarray,
                    draws: Dict[str, np.ndarray], arrays: Dict[str, np.ndarray]) -> None:
     """A row per run and controller: run, seed, controller, the varied values, status,
     fail_time, every metric flattened (y.settling_time_2pct, controls.u.effort, ...), then t_end
-    (the run's end: its last step, or its fail time). Written row by row."""
+    (the run's end: its last step, or its fail time). Each controller's cells are formatted a
+    column at a time (the same text as _fmt of each value), then written row by row."""
     names = metric_names()
     header = ["run", "seed", "controller"] + list(draws) + ["status", "fail_time"] + names \
         + ["t_end"]
+    run_cells = [str(int(run)) for run in runs]
+    seed_cells = [str(int(seed)) for seed in seeds]
+    draw_cells = [[_fmt(v.item() if isinstance(v, np.generic) else v)
+                   for v in (draws[k][run] for run in runs)] for k in draws]
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(",".join(header) + "\n")
             for controller in controllers:
                 metrics = arrays[f"metrics_{controller}"]
                 status = arrays[f"status_{controller}"]
-                fail = arrays[f"fail_time_{controller}"]
-                t_end = arrays[f"t_end_{controller}"]
-                for i, run in enumerate(runs):
-                    row = [int(run), int(seeds[i]), controller]
-                    row += [draws[k][run] for k in draws]
-                    row += [_status_text(status[i]), float(fail[i]) if status[i] else None]
-                    row += [float(v) for v in metrics[i]]
-                    row.append(float(t_end[i]))
-                    f.write(",".join(_fmt(v.item() if isinstance(v, np.generic) else v)
-                                     for v in row) + "\n")
+                failed = np.asarray(status) != 0
+                fail = np.where(failed, arrays[f"fail_time_{controller}"], np.nan)
+                columns = [run_cells, seed_cells, [_fmt(controller)] * len(runs), *draw_cells,
+                           [_status_text(code) for code in status], _float_cells(fail)]
+                columns += [_float_cells(metrics[:, j]) for j in range(metrics.shape[1])]
+                columns.append(_float_cells(arrays[f"t_end_{controller}"]))
+                f.writelines(",".join(row) + "\n" for row in zip(*columns))
 
 
 def held_metrics(arrays: Dict[str, np.ndarray], controller: str) -> np.ndarray:
