@@ -37,14 +37,16 @@ static inline void qs_lane_count(long *counter, qs_lane_mask mask)
 /* the sign of a command, -1, 0 or 1: an int at one lane (qs_control_metrics.last_sign) */
 typedef int qs_lane_sign;
 
-static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
+/* w's sign where w is not zero (nor NaN), else the last one */
+static inline qs_lane_sign qs_lane_sign_next(qs_lane w, qs_lane_sign last)
 {
-    return (v > 0) - (v < 0);
+    return w > 0 ? 1 : (w < 0 ? -1 : last);
 }
 
-static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
+/* w of the other sign than a last sign of -1 or 1 (false for a last sign of 0, w = 0 or NaN) */
+static inline qs_lane_mask qs_lane_sign_flips(qs_lane w, qs_lane_sign last)
 {
-    return mask ? a : b;
+    return w * (qs_real)last < 0;
 }
 
 #else /* QS_W > 1 */
@@ -91,15 +93,14 @@ static inline void qs_lane_count(qs_lane *counter, qs_lane_mask mask)
 /* the sign of a command, -1, 0 or 1, lane by lane (sgn; 0 for NaN) */
 typedef qs_lane qs_lane_sign;
 
-static inline qs_lane_sign qs_lane_sign_of(qs_lane v)
+static inline qs_lane_sign qs_lane_sign_next(qs_lane w, qs_lane_sign last)
 {
-    return qs_lane_select(v > 0, qs_lane_splat(1),
-                          qs_lane_select(v < 0, qs_lane_splat(-1), qs_lane_splat(0)));
+    return qs_lane_select(w > 0, qs_lane_splat(1), qs_lane_select(w < 0, qs_lane_splat(-1), last));
 }
 
-static inline qs_lane_sign qs_lane_sign_select(qs_lane_mask mask, qs_lane_sign a, qs_lane_sign b)
+static inline qs_lane_mask qs_lane_sign_flips(qs_lane w, qs_lane_sign last)
 {
-    return qs_lane_select(mask, a, b);
+    return w * last < 0;
 }
 
 #endif /* QS_W */
@@ -113,22 +114,41 @@ static inline qs_lane qs_lane_metrics_band(qs_lane settled_since, qs_lane abs_e,
                           qs_lane_select(settled_since < 0, qs_lane_splat(t), settled_since));
 }
 
+/* A sample's time t and its interval from the one before (h = t - t_prev, and h / 2), or that
+ * it is the first (n = 0): every part of a flight's metrics is sampled at the same times, so a
+ * flight's update takes them once (qs_run_metrics_lanes_update), with the same bits as each
+ * part from its own t_prev. */
+typedef struct {
+    qs_real t, h, half_h;
+    int first;
+} qs_metrics_sample;
+
+static inline qs_metrics_sample qs_metrics_sample_at(qs_real t, qs_real t_prev, long n)
+{
+    qs_metrics_sample s;
+    s.t = t;
+    s.first = n == 0;
+    s.h = t - t_prev;
+    s.half_h = QS_R(0.5) * s.h;
+    return s;
+}
+
 /* One sample of a regulated axis (metrics.c's qs_axis_metrics_update): IAE, ISE, ITAE by the
  * trapezoidal rule on the samples; e = value - reference, the reference at the sample's time. */
-QS_LANE_STEP void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane value,
+QS_LANE_STEP void qs_axis_lanes_sample(qs_axis_lanes *m, qs_metrics_sample s, qs_lane value,
                                        qs_lane reference)
 {
+    const qs_real t = s.t;
     const qs_lane e = value - reference;
     const qs_lane abs_e = qs_lane_abs(e);
     const qs_lane beyond = e * m->step_sign;
 
-    if (m->n == 0) {
+    if (s.first) {
         m->t_first = t;
     } else {
-        const qs_real half_h = QS_R(0.5) * (t - m->t_prev);
-        m->iae += half_h * (abs_e + m->abs_prev);
-        m->ise += half_h * (e * e + m->e_last * m->e_last);
-        m->itae += half_h * (t * abs_e + m->t_prev * m->abs_prev);
+        m->iae += s.half_h * (abs_e + m->abs_prev);
+        m->ise += s.half_h * (e * e + m->e_last * m->e_last);
+        m->itae += s.half_h * (t * abs_e + m->t_prev * m->abs_prev);
     }
     m->settled_since_2 = qs_lane_metrics_band(m->settled_since_2, abs_e, m->band_2, t);
     m->settled_since_5 = qs_lane_metrics_band(m->settled_since_5, abs_e, m->band_5, t);
@@ -140,66 +160,87 @@ QS_LANE_STEP void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane valu
     m->n += 1;
 }
 
+static inline void qs_axis_lanes_update(qs_axis_lanes *m, qs_real t, qs_lane value,
+                                        qs_lane reference)
+{
+    qs_axis_lanes_sample(m, qs_metrics_sample_at(t, m->t_prev, m->n), value, reference);
+}
+
 /* One sample of an input (metrics.c's qs_control_metrics_update): the effort integrates
  * (v - offset)^2 exactly under the zero-order hold (each value holds until the next sample); the
  * sign changes count flips of sgn(v - offset), zeros skipped. */
-static inline void qs_control_lanes_update(qs_control_lanes *m, qs_real t, qs_lane value)
+static inline void qs_control_lanes_sample(qs_control_lanes *m, qs_metrics_sample s,
+                                           qs_lane value)
 {
     const qs_lane w = value - m->offset;
-    const qs_lane_sign sign = qs_lane_sign_of(w);
-    const qs_lane_mask nonzero = (w > 0) | (w < 0);
-    if (m->n == 0) {
-        m->t_first = t;
+
+    if (s.first) {
+        m->t_first = s.t;
     } else {
         const qs_lane held = m->v_prev - m->offset;
-        m->effort += (t - m->t_prev) * held * held;
+        m->effort += s.h * held * held;
         m->total_variation += qs_lane_abs(value - m->v_prev);
     }
-    qs_lane_count(&m->sign_changes, nonzero & (m->last_sign != 0) & (sign != m->last_sign));
-    m->last_sign = qs_lane_sign_select(nonzero, sign, m->last_sign);
-    m->t_prev = t;
+    qs_lane_count(&m->sign_changes, qs_lane_sign_flips(w, m->last_sign));
+    m->last_sign = qs_lane_sign_next(w, m->last_sign);
+    m->t_prev = s.t;
     m->v_prev = value;
     m->n += 1;
 }
 
+static inline void qs_control_lanes_update(qs_control_lanes *m, qs_real t, qs_lane value)
+{
+    qs_control_lanes_sample(m, qs_metrics_sample_at(t, m->t_prev, m->n), value);
+}
+
 /* One sample of the position error e (m) and the yaw error (rad, wrapped here)
  * (metrics.c's qs_tracking_metrics_update). */
-static inline void qs_tracking_lanes_update(qs_tracking_lanes *m, qs_real t, const qs_lane e[3],
-                                            qs_lane yaw_error)
+static inline void qs_tracking_lanes_sample(qs_tracking_lanes *m, qs_metrics_sample s,
+                                            const qs_lane e[3], qs_lane yaw_error)
 {
     const qs_lane e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     const qs_lane y = qs_lane_wrap_pi(yaw_error);
     const qs_lane abs_y = qs_lane_abs(y);
-    if (m->n == 0)
-        m->t_first = t;
+
+    if (s.first)
+        m->t_first = s.t;
     else
-        m->yaw_ise += QS_R(0.5) * (t - m->t_prev) * (y * y + m->yaw_e_prev * m->yaw_e_prev);
+        m->yaw_ise += s.half_h * (y * y + m->yaw_e_prev * m->yaw_e_prev);
     m->max_position2 = qs_lane_select(e2 > m->max_position2, e2, m->max_position2);
     m->yaw_max = qs_lane_select(abs_y > m->yaw_max, abs_y, m->yaw_max);
     m->yaw_e_prev = y;
-    m->t_prev = t;
+    m->t_prev = s.t;
     m->n += 1;
 }
 
+static inline void qs_tracking_lanes_update(qs_tracking_lanes *m, qs_real t, const qs_lane e[3],
+                                            qs_lane yaw_error)
+{
+    qs_tracking_lanes_sample(m, qs_metrics_sample_at(t, m->t_prev, m->n), e, yaw_error);
+}
+
 /* One sample of a flight (sim.c's qs_sim_metrics_update): the state x (paper's 12-state), the
- * set-point's position and yaw, the command in the paper's units. */
+ * set-point's position and yaw, the command in the paper's units; the sample's interval from x's
+ * metrics (every part's t_prev and n are the same). */
 static inline void qs_run_metrics_lanes_update(qs_run_metrics_lanes *m, qs_real t,
                                                const qs_lane x[12], const qs_lane position[3],
                                                qs_lane yaw, const qs_lane in[4])
 {
+    const qs_metrics_sample s = qs_metrics_sample_at(t, m->x.t_prev, m->x.n);
     qs_lane e[3];
+
     e[0] = x[QS_X] - position[0];
     e[1] = x[QS_Y] - position[1];
     e[2] = x[QS_Z] - position[2];
-    qs_axis_lanes_update(&m->x, t, x[QS_X], position[0]);
-    qs_axis_lanes_update(&m->y, t, x[QS_Y], position[1]);
-    qs_axis_lanes_update(&m->z, t, x[QS_Z], position[2]);
-    qs_axis_lanes_update(&m->psi, t, x[QS_PSI], yaw);
-    qs_tracking_lanes_update(&m->tracking, t, e, x[QS_PSI] - yaw);
-    qs_control_lanes_update(&m->u, t, in[QS_U]);
-    qs_control_lanes_update(&m->tau_theta, t, in[QS_TAU_THETA]);
-    qs_control_lanes_update(&m->tau_phi, t, in[QS_TAU_PHI]);
-    qs_control_lanes_update(&m->tau_psi, t, in[QS_TAU_PSI]);
+    qs_axis_lanes_sample(&m->x, s, x[QS_X], position[0]);
+    qs_axis_lanes_sample(&m->y, s, x[QS_Y], position[1]);
+    qs_axis_lanes_sample(&m->z, s, x[QS_Z], position[2]);
+    qs_axis_lanes_sample(&m->psi, s, x[QS_PSI], yaw);
+    qs_tracking_lanes_sample(&m->tracking, s, e, x[QS_PSI] - yaw);
+    qs_control_lanes_sample(&m->u, s, in[QS_U]);
+    qs_control_lanes_sample(&m->tau_theta, s, in[QS_TAU_THETA]);
+    qs_control_lanes_sample(&m->tau_phi, s, in[QS_TAU_PHI]);
+    qs_control_lanes_sample(&m->tau_psi, s, in[QS_TAU_PSI]);
 }
 
 /* --- a flight in and out of its lane: lane k of m from / to the scalar qs_run_metrics; the
