@@ -16,8 +16,8 @@ int qs_ftsmc_update(const qs_controller_params *params, qs_controller_memory *me
 {
     qs_real scratch[12];
     int status;
-    qs_lane_ftsmc_update(params, memory, t_whole, t_fraction, dt, m, sp, diag != NULL, command,
-                         diag ? diag : scratch, &status);
+    qs_lane_ftsmc_update(params, memory, t_whole, t_fraction, dt, m, NULL, sp, diag != NULL,
+                         command, diag ? diag : scratch, &status);
     return status;
 }
 
@@ -27,7 +27,7 @@ int qs_ntsmc_update(const qs_controller_params *params, qs_controller_memory *me
 {
     qs_real scratch[12];
     int status;
-    qs_lane_ntsmc_update(params, memory, t_whole, t_fraction, dt, m, sp, command,
+    qs_lane_ntsmc_update(params, memory, t_whole, t_fraction, dt, m, NULL, sp, command,
                          diag ? diag : scratch, &status);
     return status;
 }
@@ -42,7 +42,7 @@ void qs_ftsmc_error_derivatives(const qs_controller_params *p, qs_real t,
 {
     qs_lane_tick k;
     qs_ftsmc_outputs o;
-    qs_lane_tick_init(&k, p, m, sp, t, 0, p->ftsmc.frame, qs_lane_gamma_orders(p));
+    qs_lane_tick_init(&k, p, m, NULL, sp, t, 0, p->ftsmc.frame, qs_lane_gamma_orders(p));
     qs_lane_altitude_law(&p->altitude, sp, m->position[2], m->velocity[2], k.r);
     if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
         qs_lane_measured_acceleration(&k);

@@ -46,6 +46,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
     qs_lane input[8], gamma[3][6], wind[3][3];
+    qs_lane trig[4];   /* the paper plant's sines and cosines of the step's state (its RK4's first
+                          stage and the tick's: qs_lane_paper_trig) */
     int any_records = 0, moving_reference = 0, any_gust = 0, wind_changed = 1;
     int lane_reference, reference_per_flight, turbulence_step;
     size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
@@ -95,6 +97,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     reference_per_flight = moving_reference && !lane_reference;
     for (i = 0; i < 8; ++i)
         input[i] = qs_lane_splat(0);
+    for (i = 0; i < 4; ++i)   /* (the rigid body reads none) */
+        trig[i] = qs_lane_splat(0);
     for (step = 0; step <= steps && live > 0; ++step) {
         const qs_real t = (qs_real)step * h;
         const int tick = step % substeps == 0;
@@ -108,6 +112,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             qs_lane_reference_eval(&laws.reference, t, &laws.sp);
         if (plant.rigid)
             rigid_measure(x, &truth, paper_lanes);
+        else
+            qs_lane_paper_trig(x, trig);
         if (tick) {   /* the statuses before the tick, then the tick over lanes */
             int want_diag = 0;
             unsigned ready = flying;   /* the flights in the domain: every flying one (each holds
@@ -130,7 +136,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                 tick_failed = moment_tick(&laws, f, count, ready, flying, x, seen, plant.n_state,
                                           plant.n_input, t, control_dt, step == 0, want_diag);
             else
-                tick_failed = laws_tick(&laws, f, count, ready, flying, x, seen, plant.n_state,
+                tick_failed = laws_tick(&laws, f, count, ready, flying, x,
+                                        plant.rigid ? NULL : trig, seen, plant.n_state,
                                         plant.n_input, t, control_dt, want_diag);
         }
         for (k = 0; k < count && !per_flight && (outside || tick_failed); ++k)
@@ -193,7 +200,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
             winds_of_step(f, count, flying, t, h, wind);
         wind_changed = 0;
-        plant_step(&plant, stepper.h, input, gamma, wind, x);
+        plant_step(&plant, stepper.h, input, gamma, wind, trig, x);
         turbulence_step = turbulence_every && (step + 1) % turbulence_every == 0;
         for (k = 0; k < count && turbulence_step; ++k) {
             lane_flight *fk = &f[k];

@@ -127,16 +127,17 @@ static int plant_status(const lane_plant *pl, const qs_lane *x, int status[QS_W]
     return 1;
 }
 
-/* The RK4 step of every lane (sim.c's rk4_step) and, on the rigid body, the renormalisation
- * after it (qs_plant_after_step). */
+/* The RK4 step of every lane (sim.c's rk4_step; on the paper's plant with x's
+ * qs_lane_paper_trig, trig) and, on the rigid body, the renormalisation after it
+ * (qs_plant_after_step). */
 static void plant_step(lane_plant *pl, qs_lane h, const qs_lane input[8], qs_lane gamma[3][6],
-                       qs_lane wind[3][3], qs_lane *x)
+                       qs_lane wind[3][3], const qs_lane trig[4], qs_lane *x)
 {
     qs_lane_mask within;
     int k;
     if (!pl->rigid) {
         qs_lane_paper_rk4(&pl->paper, h, input, gamma[0], gamma[1], gamma[2], wind[0], wind[1],
-                          wind[2], x);
+                          wind[2], trig, x);
         return;
     }
     qs_lane_rigid_body_rk4(&pl->body, h, input, gamma[0], gamma[1], gamma[2], wind[0], wind[1],

@@ -241,16 +241,20 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned read
 
 /* One control tick of the paper's laws for the flights `ready` (still flying, in the domain at
  * the tick: bit k for flight k) (sim.c's qs_sim_control_tick_seen): what each flight sees
- * (tick_measurement), the domain check of qs_controller_update_split, the law over lanes and, on
+ * (tick_measurement; on the paper's plant, plant_trig is the sines and cosines its step takes of
+ * the state, qs_lane_paper_trig, which the laws take where every flight sees the state itself;
+ * NULL on the rigid body), the domain check of qs_controller_update_split, the law over lanes and, on
  * the rigid body, the body moment of its Euler-angle accelerations and the mixer over lanes
  * (qs_command_to_rotor_speeds); then the diagnostics, the statuses and the finiteness of the plant
  * input, per flight where a flight needs them (the usual tick is masks only), and over lanes the
  * held command. Returns 1 when some flight's tick failed. */
 static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready, unsigned flying,
-                     const qs_lane *x, const qs_lane_measurement *truth, int n_state,
-                     int n_rotors, qs_real t, qs_real dt, int want_diag)
+                     const qs_lane *x, const qs_lane *plant_trig,
+                     const qs_lane_measurement *truth, int n_state, int n_rotors, qs_real t,
+                     qs_real dt, int want_diag)
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
+    const qs_lane *euler_trig = laws->sensed_per_flight ? NULL : plant_trig;
     qs_lane_measurement m;
     qs_lane_command command;
     qs_lane diag[12];
@@ -261,11 +265,11 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready,
     tick_setpoints(laws, f, count, flying);
     tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
-        no_thrust = qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp,
-                                         want_diag, &command, diag, status);
+        no_thrust = qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, euler_trig,
+                                         &laws->sp, want_diag, &command, diag, status);
     else
-        no_thrust = qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, &laws->sp,
-                                         &command, diag, status);
+        no_thrust = qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, euler_trig,
+                                         &laws->sp, &command, diag, status);
     laws->input[QS_U] = command.thrust;
     laws->input[QS_TAU_THETA] = command.torque[0];
     laws->input[QS_TAU_PHI] = command.torque[1];

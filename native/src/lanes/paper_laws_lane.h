@@ -354,19 +354,26 @@ static inline void qs_lane_known_disturbances(qs_lane_tick *k, qs_real t_whole,
 }
 
 /* The tick's frame, tracking errors, reference derivatives and known disturbances (gamma_orders
- * of them; and l_g = Gamma(t) for an NTSMC that reads it). */
+ * of them; and l_g = Gamma(t) for an NTSMC that reads it). euler_trig: sin, cos of the measured
+ * theta and phi (k->trig's order) where the caller has them (the batch kernel: the plant's own,
+ * when the tick measures its state), else NULL. */
 QS_LANE_STEP void qs_lane_tick_init(qs_lane_tick *k, const qs_lane_law_params *p,
-                                    const qs_lane_measurement *m, const qs_lane_setpoint *sp,
-                                    qs_real t_whole, qs_real t_fraction, int frame,
-                                    int gamma_orders)
+                                    const qs_lane_measurement *m, const qs_lane *euler_trig,
+                                    const qs_lane_setpoint *sp, qs_real t_whole,
+                                    qs_real t_fraction, int frame, int gamma_orders)
 {
     const qs_lane *ref[3] = {sp->acceleration, sp->jerk, sp->snap};
     int i;
     k->p = p;
     k->m = m;
     k->sp = sp;
-    qs_lane_sincos(m->euler[0], &k->trig[0], &k->trig[1]);
-    qs_lane_sincos(m->euler[1], &k->trig[2], &k->trig[3]);
+    if (euler_trig) {
+        for (i = 0; i < 4; ++i)
+            k->trig[i] = euler_trig[i];
+    } else {
+        qs_lane_sincos(m->euler[0], &k->trig[0], &k->trig[1]);
+        qs_lane_sincos(m->euler[1], &k->trig[2], &k->trig[3]);
+    }
     k->rotated = frame == QS_FRAME_YAW;
     if (k->rotated)
         qs_lane_sincos(m->euler[2], &k->sin_psi, &k->cos_psi);
@@ -749,8 +756,9 @@ typedef struct {
 
 static inline int qs_lane_paper_prefix(qs_lane_tick *k, const qs_lane_law_params *p,
                                        qs_real t_whole, qs_real t_fraction,
-                                       const qs_lane_measurement *m, const qs_lane_setpoint *sp,
-                                       int frame, qs_lane_command *command, qs_lane diag[12],
+                                       const qs_lane_measurement *m, const qs_lane *euler_trig,
+                                       const qs_lane_setpoint *sp, int frame,
+                                       qs_lane_command *command, qs_lane diag[12],
                                        int status[QS_W], qs_lane_thrust_domain *domain)
 {
     const qs_lane zero = qs_lane_splat(0);
@@ -759,7 +767,8 @@ static inline int qs_lane_paper_prefix(qs_lane_tick *k, const qs_lane_law_params
     command->kind = QS_COMMAND_EULER;
     for (i = 0; i < 12; ++i)
         diag[i] = zero;
-    qs_lane_tick_init(k, p, m, sp, t_whole, t_fraction, frame, qs_lane_gamma_orders(p));
+    qs_lane_tick_init(k, p, m, euler_trig, sp, t_whole, t_fraction, frame,
+                      qs_lane_gamma_orders(p));
     qs_lane_altitude_law(&p->altitude, sp, m->position[2], m->velocity[2], k->r);
     diag[QS_DIAG_R] = k->r[0];
     diag[QS_DIAG_R_DOT] = k->r[1];
@@ -798,10 +807,12 @@ static inline void qs_lane_paper_suffix(const qs_lane_thrust_domain *domain,
 
 /* The paper's FTSMC controller: altitude, yaw and the FTSMC on both horizontal channels, with the
  * nominal, measured or observed acceleration; the desired angles of eq. (16) only when
- * want_diag. Returns the lanes outside the thrust's domain (status QS_DOMAIN_THRUST) as bits. */
+ * want_diag; euler_trig as qs_lane_tick_init's. Returns the lanes outside the thrust's domain
+ * (status QS_DOMAIN_THRUST) as bits. */
 static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
                                             qs_real t_whole, qs_real t_fraction, qs_real dt,
                                             const qs_lane_measurement *m,
+                                            const qs_lane *euler_trig,
                                             const qs_lane_setpoint *sp, int want_diag,
                                             qs_lane_command *command, qs_lane diag[12],
                                             int status[QS_W])
@@ -810,8 +821,8 @@ static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane
     qs_lane_thrust_domain domain;
     qs_lane_ftsmc_outputs out;
     qs_lane nominal[2];
-    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ftsmc.frame, command, diag,
-                              status, &domain))
+    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, euler_trig, sp, p->ftsmc.frame,
+                              command, diag, status, &domain))
         return qs_lane_mask_bits(domain.no_thrust);
     if (p->ftsmc.acceleration == QS_ACCELERATION_MEASURED)
         qs_lane_measured_acceleration(&k);
@@ -839,17 +850,19 @@ static inline unsigned qs_lane_ftsmc_update(const qs_lane_law_params *p, qs_lane
 }
 
 /* The paper's NTSMC controller: altitude, yaw and the NTSMC cascade on both horizontal channels.
- * Returns the lanes outside the thrust's domain as bits (qs_lane_ftsmc_update). */
+ * Returns the lanes outside the thrust's domain as bits (qs_lane_ftsmc_update, and its
+ * euler_trig). */
 static inline unsigned qs_lane_ntsmc_update(const qs_lane_law_params *p, qs_lane_law_memory *memory,
                                             qs_real t_whole, qs_real t_fraction, qs_real dt,
                                             const qs_lane_measurement *m,
+                                            const qs_lane *euler_trig,
                                             const qs_lane_setpoint *sp, qs_lane_command *command,
                                             qs_lane diag[12], int status[QS_W])
 {
     qs_lane_tick k;
     qs_lane_thrust_domain domain;
-    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, sp, p->ntsmc.frame, command, diag,
-                              status, &domain))
+    if (!qs_lane_paper_prefix(&k, p, t_whole, t_fraction, m, euler_trig, sp, p->ntsmc.frame,
+                              command, diag, status, &domain))
         return qs_lane_mask_bits(domain.no_thrust);
     command->torque[1] = qs_lane_ntsmc_channel(&k, memory, dt, QS_Y, diag);
     command->torque[0] = qs_lane_ntsmc_channel(&k, memory, dt, QS_X, diag);

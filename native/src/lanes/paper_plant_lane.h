@@ -62,22 +62,31 @@ static inline void qs_lane_drag_accel(const qs_plant_lanes *p, const qs_lane sta
         accel[i] = -(linear * va[i] + axial * b3[i]);
 }
 
+/* The sines and cosines eq. (1) reads of a state: trig = (sin theta, cos theta, sin phi,
+ * cos phi), the order of the laws' qs_lane_tick.trig (paper_laws_lane.h), so that a tick that
+ * measures the state itself takes them from here. */
+static inline void qs_lane_paper_trig(const qs_lane state[12], qs_lane trig[4])
+{
+    qs_lane_sincos(state[QS_THETA], &trig[0], &trig[1]);
+    qs_lane_sincos(state[QS_PHI], &trig[2], &trig[3]);
+}
+
 /* eq. (1), mass placed as in Lozano (2010):
  *   m x_ddot = -u sin(theta),  m y_ddot = u cos(theta) sin(phi),
  *   m z_ddot = u cos(theta) cos(phi) - m g,  angle_ddot = tau_angle,
  * that is m v_dot = u b3 - m g e_z, plus the disturbances Gamma (accelerations) of every channel
  * and the drag of the wind W (+0 where the flight has no drag, as the scalar code always had):
  * the second-order rows, accel[i] = state_dot[6 + i] (the first six are the velocities), with
- * the thrust's acceleration u / m given (the input is held over a step). */
+ * the thrust's acceleration u / m and the state's qs_lane_paper_trig given (the input is held
+ * over a step). */
 QS_LANE_STEP void qs_lane_paper_accelerations(const qs_plant_lanes *p, const qs_lane state[12],
-                                              qs_lane thrust_accel, const qs_lane input[4],
-                                              const qs_lane gamma[6], const qs_lane wind[3],
-                                              qs_lane accel[6])
+                                              const qs_lane trig[4], qs_lane thrust_accel,
+                                              const qs_lane input[4], const qs_lane gamma[6],
+                                              const qs_lane wind[3], qs_lane accel[6])
 {
-    qs_lane st, ct, sp, cp, b3[3], drag[3];
+    const qs_lane st = trig[0], ct = trig[1], sp = trig[2], cp = trig[3];
+    qs_lane b3[3], drag[3];
     int i;
-    qs_lane_sincos(state[QS_THETA], &st, &ct);
-    qs_lane_sincos(state[QS_PHI], &sp, &cp);
     b3[0] = -st;
     b3[1] = ct * sp;
     b3[2] = ct * cp;
@@ -102,42 +111,54 @@ static inline void qs_lane_paper_derivative(const qs_plant_lanes *p, const qs_la
                                             const qs_lane input[4], const qs_lane gamma[6],
                                             const qs_lane wind[3], qs_lane state_dot[12])
 {
+    qs_lane trig[4];
     int i;
     for (i = 0; i < 6; ++i)
         state_dot[i] = state[i + 6];
-    qs_lane_paper_accelerations(p, state, input[QS_U] / p->m, input, gamma, wind, state_dot + 6);
+    qs_lane_paper_trig(state, trig);
+    qs_lane_paper_accelerations(p, state, trig, input[QS_U] / p->m, input, gamma, wind,
+                                state_dot + 6);
 }
 
 /* Classical fourth-order Runge-Kutta over [t, t + h] of eq. (1), input held, disturbances and
  * wind at t, t + h/2 and t + h (sim/sim.c gives them; the same operations, in the same order, as
  * its step of any plant). The stages' first six rates are their states' velocities, read where
  * they are: stage j's k_j = (v_j, a_j) with v_1 = the velocity of x and v_j that of stage j's
- * state s_j (x + c h k_(j-1)). */
+ * state s_j (x + c h k_(j-1)). trig_x: x's qs_lane_paper_trig where the caller has it (the batch
+ * kernel, which gives it to the tick too), else NULL. */
 static inline void qs_lane_paper_rk4(const qs_plant_lanes *p, qs_lane h, const qs_lane input[4],
                                      const qs_lane gamma_0[6], const qs_lane gamma_half[6],
                                      const qs_lane gamma_1[6], const qs_lane wind_0[3],
                                      const qs_lane wind_half[3], const qs_lane wind_1[3],
-                                     qs_lane x[12])
+                                     const qs_lane *trig_x, qs_lane x[12])
 {
     const qs_lane thrust_accel = input[QS_U] / p->m;
-    qs_lane a1[6], a2[6], a3[6], a4[6], s2[12], s3[12], s4[12];
+    qs_lane a1[6], a2[6], a3[6], a4[6], s2[12], s3[12], s4[12], trig[4];
     int i;
-    qs_lane_paper_accelerations(p, x, thrust_accel, input, gamma_0, wind_0, a1);
+    if (trig_x)
+        for (i = 0; i < 4; ++i)
+            trig[i] = trig_x[i];
+    else
+        qs_lane_paper_trig(x, trig);
+    qs_lane_paper_accelerations(p, x, trig, thrust_accel, input, gamma_0, wind_0, a1);
     for (i = 0; i < 6; ++i) {
         s2[i] = x[i] + QS_R(0.5) * h * x[i + 6];
         s2[i + 6] = x[i + 6] + QS_R(0.5) * h * a1[i];
     }
-    qs_lane_paper_accelerations(p, s2, thrust_accel, input, gamma_half, wind_half, a2);
+    qs_lane_paper_trig(s2, trig);
+    qs_lane_paper_accelerations(p, s2, trig, thrust_accel, input, gamma_half, wind_half, a2);
     for (i = 0; i < 6; ++i) {
         s3[i] = x[i] + QS_R(0.5) * h * s2[i + 6];
         s3[i + 6] = x[i + 6] + QS_R(0.5) * h * a2[i];
     }
-    qs_lane_paper_accelerations(p, s3, thrust_accel, input, gamma_half, wind_half, a3);
+    qs_lane_paper_trig(s3, trig);
+    qs_lane_paper_accelerations(p, s3, trig, thrust_accel, input, gamma_half, wind_half, a3);
     for (i = 0; i < 6; ++i) {
         s4[i] = x[i] + h * s3[i + 6];
         s4[i + 6] = x[i + 6] + h * a3[i];
     }
-    qs_lane_paper_accelerations(p, s4, thrust_accel, input, gamma_1, wind_1, a4);
+    qs_lane_paper_trig(s4, trig);
+    qs_lane_paper_accelerations(p, s4, trig, thrust_accel, input, gamma_1, wind_1, a4);
     for (i = 0; i < 6; ++i)   /* the positions first: they read the velocities of x */
         x[i] += h / 6 * (x[i + 6] + 2 * s2[i + 6] + 2 * s3[i + 6] + s4[i + 6]);
     for (i = 0; i < 6; ++i)

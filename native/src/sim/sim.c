@@ -105,7 +105,7 @@ static void rk4_step(const qs_scenario *sc, qs_sinusoid_stepper *stepper,
         qs_plant_lanes p;
         qs_plant_lanes_gather(&p, &sc->plant, sizeof sc->plant, 1);
         qs_lane_paper_rk4(&p, h, input, gamma_0, gamma_half, gamma_1, wind[0], wind[1], wind[2],
-                          x);
+                          NULL, x);
     } else {
         qs_rigid_body_lanes p;
         qs_rigid_body_lanes_gather(&p, &sc->vehicle, sizeof sc->vehicle, 1);

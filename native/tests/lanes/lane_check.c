@@ -197,12 +197,13 @@ static int check_stepper_and_rk4(long *checks)
     qs_lane_sinusoids_rotations(omega, hl, sin_half, cos_half, sin_full, cos_full);
     qs_lane_sinusoids_sync(omega, phase, 0, hl, sin_now, cos_now);
     for (step = 0; step < 3000; ++step) {
-        qs_lane g0[6], gh[6], g1[6];
+        qs_lane g0[6], gh[6], g1[6], trig[4];
         qs_lane_sinusoids_rk4(amplitude, sin_now, cos_now, sin_half, cos_half, sin_full, cos_full,
                               g0, gh, g1);
         if ((step + 1) % QS_SINUSOID_RESYNC == 0)
             qs_lane_sinusoids_sync(omega, phase, step + 1, hl, sin_now, cos_now);
-        qs_lane_paper_rk4(&p, hl, ul, g0, gh, g1, wl, wl, wl, xl);
+        qs_lane_paper_trig(xl, trig);   /* every other step from the caller, as the kernel does */
+        qs_lane_paper_rk4(&p, hl, ul, g0, gh, g1, wl, wl, wl, step % 2 ? trig : NULL, xl);
         for (k = 0; k < QS_W; ++k) {
             qs_real s0[6], sh[6], s1[6];
             qs_sinusoids_rk4(&scalar[k], &d[k], s0, sh, s1);
