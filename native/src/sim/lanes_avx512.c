@@ -3,6 +3,7 @@
 #include "lanes_levels.h"
 #if QS_LANES_X86
 #pragma GCC target("arch=x86-64-v4")
+QS_LANES_ZERO_BY_STORES
 #define QS_W 8
 #define QS_LANES_ENTRY qs_lanes_fly_avx512
 #include "../lanes/fly_lanes.h"

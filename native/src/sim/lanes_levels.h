@@ -13,6 +13,16 @@
 #define QS_LANES_X86 0
 #endif
 
+/* In the kernels, a loop that zeroes a small array of lanes stays stores: GCC would make it a
+ * memset, a `rep stos` at these sizes, whose start-up costs more than the stores and which keeps
+ * the array out of registers (the rigid body's wrench, the laws' diagnostics; docs/lanes.md).
+ * Bits are not concerned. Each sim/lanes_<level>.c says it before the kernel. */
+#if QS_LANES_X86
+#define QS_LANES_ZERO_BY_STORES _Pragma("GCC optimize(\"no-tree-loop-distribute-patterns\")")
+#else
+#define QS_LANES_ZERO_BY_STORES
+#endif
+
 typedef int (*qs_lanes_kernel)(const qs_scenario *const sc[], int count,
                                qs_record *const records[], size_t capacity, size_t record_every,
                                qs_run_summary *const summaries[]);
