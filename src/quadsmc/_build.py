@@ -78,7 +78,10 @@ ffibuilder.set_source(
     sources=sorted(os.path.relpath(p, ROOT)
                    for p in glob.glob(os.path.join(NATIVE, "src", "*", "*.c"))),
     include_dirs=[os.path.relpath(INCLUDE, ROOT)],
-    extra_compile_args=["-std=c99", "-O3", "-fno-math-errno", "-ffp-contract=off", "-pthread"],
+    # -fno-semantic-interposition: a call inside the extension may be inlined (nothing outside
+    # replaces its functions), as the wind's random numbers are
+    extra_compile_args=["-std=c99", "-O3", "-fno-math-errno", "-ffp-contract=off",
+                        "-fno-semantic-interposition", "-pthread"],
     extra_link_args=["-pthread"],
     libraries=["m"],
 )
