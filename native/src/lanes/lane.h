@@ -139,11 +139,23 @@ typedef qs_real qs_lane __attribute__((vector_size(QS_W * sizeof(qs_real))));
 typedef qs_real_bits qs_lane_bits __attribute__((vector_size(QS_W * sizeof(qs_real))));
 typedef qs_real_int qs_lane_mask __attribute__((vector_size(QS_W * sizeof(qs_real))));
 
+/* a where the mask is set, else b: by the mask's bits, which AVX-512 does in one instruction
+ * (vpternlogq) and SSE2 in three; at AVX2 one vblendvpd, which reads each lane's sign bit, the
+ * same bits for a mask of 0 or all ones (two instructions fewer per select: GCC 12 does not
+ * find the blend in the bit form) */
+#if defined(__AVX__) && !defined(__AVX512F__) && QS_W == 4 && !defined(QS_USE_FLOAT)
+#include <immintrin.h>
+static inline qs_lane qs_lane_select(qs_lane_mask mask, qs_lane a, qs_lane b)
+{
+    return (qs_lane)_mm256_blendv_pd((__m256d)b, (__m256d)a, (__m256d)mask);
+}
+#else
 static inline qs_lane qs_lane_select(qs_lane_mask mask, qs_lane a, qs_lane b)
 {
     const qs_lane_bits m = (qs_lane_bits)mask;
     return (qs_lane)(((qs_lane_bits)a & m) | ((qs_lane_bits)b & ~m));
 }
+#endif
 
 static inline qs_lane_bits qs_lane_as_bits(qs_lane x)
 {
