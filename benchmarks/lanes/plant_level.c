@@ -70,7 +70,7 @@ double LEVEL(unsigned long *digest)
                                   cos_full, g0, gh, g1);
             if ((step + 1) % QS_SINUSOID_RESYNC == 0)
                 qs_lane_sinusoids_sync(omega, phase, step + 1, h, sin_now, cos_now);
-            qs_lane_paper_rk4(&p, h, u, g0, gh, g1, w, w, w, x);
+            qs_lane_paper_rk4(&p, h, u, g0, gh, g1, w, w, w, NULL, x);
         }
         for (k = 0; k < QS_W; ++k)
             for (i = 0; i < 12; ++i) {
