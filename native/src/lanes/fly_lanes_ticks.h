@@ -243,11 +243,11 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned read
  * the tick: bit k for flight k) (sim.c's qs_sim_control_tick_seen): what each flight sees
  * (tick_measurement; on the paper's plant, plant_trig is the sines and cosines its step takes of
  * the state, qs_lane_paper_trig, which the laws take where every flight sees the state itself;
- * NULL on the rigid body), the domain check of qs_controller_update_split, the law over lanes and, on
- * the rigid body, the body moment of its Euler-angle accelerations and the mixer over lanes
- * (qs_command_to_rotor_speeds); then the diagnostics, the statuses and the finiteness of the plant
- * input, per flight where a flight needs them (the usual tick is masks only), and over lanes the
- * held command. Returns 1 when some flight's tick failed. */
+ * NULL on the rigid body), the domain check of qs_controller_update_split, the law over lanes
+ * and, on the rigid body, the body moment of its Euler-angle accelerations and the mixer over
+ * lanes (qs_command_to_rotor_speeds); then the diagnostics, the statuses and the finiteness of the
+ * plant input, per flight where a flight needs them (the usual tick is masks only), and over lanes
+ * the held command. Returns 1 when some flight's tick failed. */
 static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready, unsigned flying,
                      const qs_lane *x, const qs_lane *plant_trig,
                      const qs_lane_measurement *truth, int n_state, int n_rotors, qs_real t,
