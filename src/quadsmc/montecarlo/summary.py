@@ -20,6 +20,8 @@ SETTLING_SUFFIXES = (".settling_time_2pct", ".settling_time_5pct")
 
 
 def _fmt(v: Any) -> str:
+    if type(v) is float:   # the common cell first (a million in a large runs.csv)
+        return repr(v) if math.isfinite(v) else ""
     if isinstance(v, str):
         return v if "," not in v else '"' + v.replace('"', '""') + '"'
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -33,9 +35,9 @@ def _status_text(code: int) -> str:
     return "ok" if code == 0 else STATUS_CAUSES.get(int(code), f"status {int(code)}")
 
 
-def _float_cells(values: np.ndarray) -> list:
-    """_fmt of every value of a float column at once: repr, '' where not finite."""
-    return [repr(v) if math.isfinite(v) else "" for v in np.asarray(values, float).tolist()]
+def _cells(values: np.ndarray) -> list:
+    """_fmt of every value of a column, read out of NumPy at once."""
+    return [_fmt(v) for v in np.asarray(values).tolist()]
 
 
 def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seeds: np.ndarray,
@@ -47,8 +49,7 @@ def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seed
     names = metric_names()
     header = ["run", "seed", "controller"] + list(draws) + ["status", "fail_time"] + names \
         + ["t_end"]
-    run_cells = [str(int(run)) for run in runs]
-    seed_cells = [str(int(seed)) for seed in seeds]
+    run_cells, seed_cells = _cells(runs), _cells(seeds)
     draw_cells = [[_fmt(v.item() if isinstance(v, np.generic) else v)
                    for v in (draws[k][run] for run in runs)] for k in draws]
     with atomic_path(path) as tmp:
@@ -60,9 +61,9 @@ def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seed
                 failed = np.asarray(status) != 0
                 fail = np.where(failed, arrays[f"fail_time_{controller}"], np.nan)
                 columns = [run_cells, seed_cells, [_fmt(controller)] * len(runs), *draw_cells,
-                           [_status_text(code) for code in status], _float_cells(fail)]
-                columns += [_float_cells(metrics[:, j]) for j in range(metrics.shape[1])]
-                columns.append(_float_cells(arrays[f"t_end_{controller}"]))
+                           [_status_text(code) for code in status], _cells(fail)]
+                columns += [_cells(metrics[:, j]) for j in range(metrics.shape[1])]
+                columns.append(_cells(arrays[f"t_end_{controller}"]))
                 f.writelines(",".join(row) + "\n" for row in zip(*columns))
 
 
