@@ -2,9 +2,10 @@
  * (lanes_levels.h) are put in groups of up to W compatible flights and flown side by side at the
  * chosen ISA level; the rest run one by one on qs_simulate. Each flight writes only its own slice
  * of the outputs and its result does not depend on its neighbours (docs/lanes.md), so the results
- * are the same for any thread count, any level and the same as N single runs. A caller's cancel
- * flag is read before each group or run, so a batch stops within one group per thread of the
- * flag being set. */
+ * are the same for any thread count, any level and the same as N single runs. The threads take
+ * the units in turn from one queue, so that a thread which runs faster (or is not preempted)
+ * takes more of them and none waits while work is left. A caller's cancel flag is read before
+ * each group or run, so a batch stops within one group per thread of the flag being set. */
 #include <pthread.h>
 #include <stdlib.h>
 
@@ -22,13 +23,18 @@ typedef struct {
     int lanes;
 } batch_unit;
 
+/* The next unit to start, shared by the threads of a batch. */
+typedef struct {
+    pthread_mutex_t lock;
+    size_t next;
+} batch_queue;
+
 typedef struct {
     const qs_scenario *scenarios;
     const size_t *order;
     const batch_unit *units;
     size_t n_units;
-    size_t stride;            /* unit u is done by the thread with index u % stride */
-    size_t first;
+    batch_queue *queue;       /* the units not yet started */
     qs_lanes_kernel kernel;
     qs_record *records;       /* n * records_per_run, or NULL */
     size_t records_per_run;
@@ -57,12 +63,26 @@ static void run_unit(const batch_slice *b, const batch_unit *u)
     qs_simulate(sc[0], rec[0], b->records_per_run, b->record_every, sum[0]);
 }
 
+/* The queue's next unit, or n_units when none is left. */
+static size_t take_unit(batch_queue *q, size_t n_units)
+{
+    size_t u;
+    pthread_mutex_lock(&q->lock);
+    u = q->next < n_units ? q->next++ : n_units;
+    pthread_mutex_unlock(&q->lock);
+    return u;
+}
+
 static void *run_slice(void *arg)
 {
     batch_slice *b = (batch_slice *)arg;
-    size_t u;
-    for (u = b->first; u < b->n_units; u += b->stride) {
-        if (b->cancel && *b->cancel) {
+    for (;;) {
+        size_t u;
+        const int stop = b->cancel && *b->cancel;
+        u = take_unit(b->queue, b->n_units);
+        if (u == b->n_units)
+            break;
+        if (stop) {   /* a unit was left: the batch is not whole */
             b->cancelled = 1;
             break;
         }
@@ -161,6 +181,7 @@ int qs_batch_run_isa(const qs_scenario *scenarios, size_t n, int threads, int le
     enum { MAX_THREADS = 256 };
     pthread_t handles[MAX_THREADS];
     batch_slice slices[MAX_THREADS];
+    batch_queue queue;
     const int chosen = level == QS_ISA_BEST ? qs_isa_best() : level;
     const qs_lanes_kernel kernel = qs_isa_kernel(chosen);
     size_t t, count, started = 0, n_units, lanes = 0;
@@ -189,13 +210,18 @@ int qs_batch_run_isa(const qs_scenario *scenarios, size_t n, int threads, int le
         count = MAX_THREADS;
     if (count > n_units)
         count = n_units;
+    queue.next = 0;
+    if (pthread_mutex_init(&queue.lock, NULL) != 0) {
+        free(order);
+        free(units);
+        return BATCH_THREADS_FAILED;
+    }
     for (t = 0; t < count; ++t) {
         slices[t].scenarios = scenarios;
         slices[t].order = order;
         slices[t].units = units;
         slices[t].n_units = n_units;
-        slices[t].stride = count;
-        slices[t].first = t;
+        slices[t].queue = &queue;
         slices[t].kernel = kernel;
         slices[t].records = records;
         slices[t].records_per_run = records_per_run;
@@ -215,6 +241,7 @@ int qs_batch_run_isa(const qs_scenario *scenarios, size_t n, int threads, int le
         for (t = 0; t < started; ++t)
             pthread_join(handles[t], NULL);
     }
+    pthread_mutex_destroy(&queue.lock);
     free(order);
     free(units);
     if (count > 1 && started < count)
