@@ -17,6 +17,7 @@
 #include "fly_lanes_flight.h"
 #include "fly_lanes_plant.h"
 #include "fly_lanes_ticks.h"
+#include "fly_lanes_wind.h"
 
 #ifndef QS_LANES_ENTRY
 #error "QS_LANES_ENTRY names the kernel of this level (sim/lanes_<level>.c)"
@@ -49,7 +50,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     qs_lane trig[4];   /* the paper plant's sines and cosines of the step's state (its RK4's first
                           stage and the tick's: qs_lane_paper_trig) */
     int any_records = 0, moving_reference = 0, any_gust = 0, wind_changed = 1;
-    int lane_reference, reference_per_flight, turbulence_step;
+    int lane_reference, reference_per_flight;
     size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
                                       1: the flights are looked at every step */
     qs_lane x[QS_PLANT_MAX_STATE];
@@ -201,17 +202,8 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             winds_of_step(f, count, flying, t, h, wind);
         wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, trig, x);
-        turbulence_step = turbulence_every && (step + 1) % turbulence_every == 0;
-        for (k = 0; k < count && turbulence_step; ++k) {
-            lane_flight *fk = &f[k];
-            if ((flying >> k & 1) && fk->sc->wind.turbulence && (step + 1) % fk->wind_every == 0) {
-                qs_real v[3];
-                for (i = 0; i < 3; ++i)
-                    v[i] = qs_lane_get(x[plant.velocity + i], k);
-                qs_wind_step(&fk->wind, &fk->sc->wind, v, (qs_real)fk->wind_every * h);
-                wind_changed = 1;
-            }
-        }
+        if (turbulence_every && (step + 1) % turbulence_every == 0)
+            wind_changed |= turbulence_advance(f, count, flying, x + plant.velocity, step, h);
     }
     for (k = 0; k < count; ++k) {
         if (flying >> k & 1) {

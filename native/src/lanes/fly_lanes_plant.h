@@ -1,7 +1,7 @@
-/* fly_lanes_plant.h - the batch kernel's plant (fly_lanes.h): the Table 1 stepper, the winds of a
- * step, the plant's initial state, domain check and RK4 step over lanes (paper_plant_lane.h,
- * rigid_body_lane.h, sinusoids_lane.h), and the rigid body's ideal measurement with the paper
- * 12-state it holds. Compiled once per ISA level with the kernel. */
+/* fly_lanes_plant.h - the batch kernel's plant (fly_lanes.h): the Table 1 stepper, the plant's
+ * initial state, domain check and RK4 step over lanes (paper_plant_lane.h, rigid_body_lane.h,
+ * sinusoids_lane.h), and the rigid body's ideal measurement with the paper 12-state it holds.
+ * Compiled once per ISA level with the kernel; its wind is fly_lanes_wind.h. */
 #ifndef QUADSMC_FLY_LANES_PLANT_H
 #define QUADSMC_FLY_LANES_PLANT_H
 
@@ -46,26 +46,6 @@ static void stepper_rk4(lane_stepper *st, qs_lane at_t[6], qs_lane at_half[6],
     st->step += 1;
     if (st->step % QS_SINUSOID_RESYNC == 0)
         qs_lane_sinusoids_sync(st->omega, st->phase, st->step, st->h, st->sin_now, st->cos_now);
-}
-
-/* The wind of every lane at t, t + h/2 and t + h of a step (sim.c's qs_sim_step_winds, flight
- * by flight, for the flights `flying`: bit k for flight k; the other lanes still air). */
-static void winds_of_step(const lane_flight *f, int count, unsigned flying, qs_real t, qs_real h,
-                          qs_lane wind[3][3])
-{
-    int i, j, k;
-    for (j = 0; j < 3; ++j)
-        for (i = 0; i < 3; ++i)
-            wind[j][i] = qs_lane_splat(0);
-    for (k = 0; k < count; ++k) {
-        qs_real w[3][3];
-        if (!(flying >> k & 1) || !f[k].wind.active)
-            continue;
-        qs_sim_step_winds(&f[k].wind, &f[k].sc->wind, t, h, w);
-        for (j = 0; j < 3; ++j)
-            for (i = 0; i < 3; ++i)
-                qs_lane_set(&wind[j][i], k, w[j][i]);
-    }
 }
 
 /* The plant of a group over lanes: the paper's (12 states, 4 inputs) or the rigid body

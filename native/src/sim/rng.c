@@ -6,50 +6,24 @@
 #include <math.h>
 
 #include "quadsmc_wind.h"
+#include "sim_internal.h"
+#include "../lanes/philox_lane.h"
 
-static const uint32_t PHILOX_M0 = 0xD2511F53u;   /* Random123 PHILOX_M4x32_0 */
-static const uint32_t PHILOX_M1 = 0xCD9E8D57u;   /* Random123 PHILOX_M4x32_1 */
-static const uint32_t PHILOX_W0 = 0x9E3779B9u;   /* golden ratio, key bump of word 0 */
-static const uint32_t PHILOX_W1 = 0xBB67AE85u;   /* sqrt(3) - 1, key bump of word 1 */
 static const double TWO_PI = 6.283185307179586476925286766559;
 static const double TWO_POW_M52 = 1.0 / 4503599627370496.0;
 
-/* Philox4x32 round: two 32x32->64 multiplies, then the Feistel-like mix with the key. */
-static void philox_round(uint32_t ctr[4], const uint32_t key[2])
-{
-    const uint64_t prod0 = (uint64_t)PHILOX_M0 * (uint64_t)ctr[0];
-    const uint64_t prod1 = (uint64_t)PHILOX_M1 * (uint64_t)ctr[2];
-    const uint32_t hi0 = (uint32_t)(prod0 >> 32), lo0 = (uint32_t)prod0;
-    const uint32_t hi1 = (uint32_t)(prod1 >> 32), lo1 = (uint32_t)prod1;
-    const uint32_t c1 = ctr[1], c3 = ctr[3];
-    ctr[0] = hi1 ^ c1 ^ key[0];
-    ctr[1] = lo1;
-    ctr[2] = hi0 ^ c3 ^ key[1];
-    ctr[3] = lo0;
-}
-
-/* Philox4x32-10: ten rounds, the key bumped by the Weyl constants between rounds. */
+/* Philox4x32-10: lanes/philox_lane.h at one lane (the batch kernel's lanes run the same rounds). */
 void qs_philox4x32_10(const uint32_t counter[4], const uint32_t key[2], uint32_t out[4])
 {
-    uint32_t ctr[4], k[2];
-    int round;
-    ctr[0] = counter[0];
-    ctr[1] = counter[1];
-    ctr[2] = counter[2];
-    ctr[3] = counter[3];
+    qs_lane_u64 ctr[4], k[2];
+    int i;
+    for (i = 0; i < 4; ++i)
+        ctr[i] = counter[i];
     k[0] = key[0];
     k[1] = key[1];
-    for (round = 0; round < 10; ++round) {
-        if (round > 0) {
-            k[0] += PHILOX_W0;
-            k[1] += PHILOX_W1;
-        }
-        philox_round(ctr, k);
-    }
-    out[0] = ctr[0];
-    out[1] = ctr[1];
-    out[2] = ctr[2];
-    out[3] = ctr[3];
+    qs_lane_philox4x32_10(ctr, k);
+    for (i = 0; i < 4; ++i)
+        out[i] = (uint32_t)ctr[i];
 }
 
 /* Key = seed, counter = (block 0, stream, 0); nothing buffered. */
@@ -71,11 +45,9 @@ void qs_rng_init(qs_rng *rng, uint64_t seed, uint32_t stream)
 uint32_t qs_rng_next_u32(qs_rng *rng)
 {
     if (rng->buffered <= 0) {
-        qs_philox4x32_10(rng->counter, rng->key, rng->buffer);
-        rng->counter[0] += 1u;
-        if (rng->counter[0] == 0u)
-            rng->counter[1] += 1u;
-        rng->buffered = 4;
+        uint32_t block[4];
+        qs_philox4x32_10(rng->counter, rng->key, block);
+        qs_rng_refill(rng, block);
     }
     rng->buffered -= 1;
     return rng->buffer[3 - rng->buffered];
