@@ -40,7 +40,10 @@
  * values and the phase reductions against internal.h's; the PX4
  * cascade (lanes/pid_lane.h) over 40 ticks against qs_pid_update (command, memory, diag), and its
  * attitude and rate setpoints on thrust directions down and horizontal and attitudes opposite
- * the desired one. */
+ * the desired one; Philox4x32-10 over lanes (lanes/philox_lane.h), every lane its own counter and
+ * key (words 0 and 2^32 - 1 among them), against rng.c's qs_philox4x32_10, and streams handed
+ * those blocks (qs_rng_refill, whenever qs_rng_wants_block) drawing the same normals as streams
+ * that make their own. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -51,6 +54,7 @@
 #include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/mixer_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/philox_lane.h"
 #include "../../src/lanes/pid_lane.h"
 #include "../../src/lanes/reference_lane.h"
 #include "../../src/lanes/rigid_body_lane.h"
@@ -74,6 +78,85 @@ static qs_real draw(unsigned long *state, qs_real lo, qs_real hi)
 {
     *state = *state * 6364136223846793005UL + 1442695040888963407UL;
     return lo + (hi - lo) * (qs_real)(*state >> 11) * QS_R(1.1102230246251565e-16);
+}
+
+/* A random 32-bit word, now and then one of the extremes. */
+static uint32_t random_word(unsigned long *rng)
+{
+    const qs_real pick = draw(rng, 0, 1);
+    if (pick < QS_R(0.1))
+        return 0u;
+    if (pick < QS_R(0.2))
+        return 0xFFFFFFFFu;
+    return (uint32_t)(draw(rng, 0, 1) * QS_R(4294967295.0));
+}
+
+static int check_philox(long *checks)
+{
+    unsigned long rng = 20261224;
+    int failed = 0, trial, k, i;
+    for (trial = 0; trial < 2000; ++trial) {
+        uint32_t counter[QS_W][4], key[QS_W][2], out[4];
+        qs_lane_u64 lanes[6];
+        for (k = 0; k < QS_W; ++k) {
+            for (i = 0; i < 4; ++i) {
+                counter[k][i] = random_word(&rng);
+                QS_LANE_U64_SET(lanes[i], k, counter[k][i]);
+            }
+            for (i = 0; i < 2; ++i) {
+                key[k][i] = random_word(&rng);
+                QS_LANE_U64_SET(lanes[4 + i], k, key[k][i]);
+            }
+        }
+        qs_lane_philox4x32_10(lanes, lanes + 4);
+        for (k = 0; k < QS_W; ++k) {
+            qs_philox4x32_10(counter[k], key[k], out);
+            for (i = 0; i < 4; ++i) {
+                failed += QS_LANE_U64_GET(lanes[i], k) != (uint64_t)out[i];
+                ++*checks;
+            }
+        }
+    }
+    {   /* streams fed their blocks from outside against streams that make them (a 64-bit
+           counter carry included) */
+        qs_rng own[QS_W], fed[QS_W];
+        int step;
+        for (k = 0; k < QS_W; ++k) {
+            qs_rng_init(&own[k], 0x9E3779B97F4A7C15ull * (uint64_t)(k + 1), (uint32_t)k);
+            own[k].counter[0] = 0xFFFFFFF0u;
+            fed[k] = own[k];
+        }
+        for (step = 0; step < 64; ++step) {
+            qs_lane_u64 lanes[6];
+            unsigned served = 0;
+            for (k = 0; k < QS_W; ++k) {
+                for (i = 0; i < 4; ++i)
+                    QS_LANE_U64_SET(lanes[i], k, fed[k].counter[i]);
+                QS_LANE_U64_SET(lanes[4], k, fed[k].key[0]);
+                QS_LANE_U64_SET(lanes[5], k, fed[k].key[1]);
+                served |= (unsigned)qs_rng_wants_block(&fed[k]) << k;
+            }
+            qs_lane_philox4x32_10(lanes, lanes + 4);
+            for (k = 0; k < QS_W; ++k) {
+                int draws = 1 + (step + k) % 3;   /* 1 to 3 normals: spares kept and used */
+                if (served >> k & 1) {
+                    uint32_t block[4];
+                    for (i = 0; i < 4; ++i)
+                        block[i] = (uint32_t)QS_LANE_U64_GET(lanes[i], k);
+                    qs_rng_refill(&fed[k], block);
+                }
+                while (draws-- > 0) {
+                    failed += qs_rng_normal(&fed[k]) != qs_rng_normal(&own[k]);
+                    ++*checks;
+                }
+            }
+        }
+        for (k = 0; k < QS_W; ++k) {
+            failed += fed[k].counter[0] != own[k].counter[0] || fed[k].counter[1] != own[k].counter[1];
+            ++*checks;
+        }
+    }
+    return failed;
 }
 
 static int check_paper_plant(long *checks)
@@ -1761,5 +1844,5 @@ int LANE_CHECK(long *checks)
            + check_rigid_body_domain(checks)
            + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks)
            + check_mixer(checks) + check_sta(checks) + check_reference(checks)
-           + check_pid(checks);
+           + check_pid(checks) + check_philox(checks);
 }
