@@ -16,8 +16,15 @@ AWKWARD = [0.0, -0.0, 5e-324, -2.2250738585072014e-308, 1.7976931348623157e308, 
            math.inf, -math.inf, 0.1, 1e16, 1e-5, 123456789.125, -3.0, 2.0 ** 60]
 
 
+def _cell(v):
+    """The rule, value by value: repr of a float, '' where not finite; anything else by _fmt."""
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ""
+    return _fmt(v)
+
+
 def _row_by_row(controllers, runs, seeds, draws, arrays):
-    """The rule of the writer before it went column-wise: every value through _fmt."""
+    """The rule of the writer before it went column-wise: every value by itself (_cell)."""
     names = metric_names()
     lines = [",".join(["run", "seed", "controller"] + list(draws) + ["status", "fail_time"]
                       + names + ["t_end"])]
@@ -32,7 +39,7 @@ def _row_by_row(controllers, runs, seeds, draws, arrays):
             row += [_status_text(status[i]), float(fail[i]) if status[i] else None]
             row += [float(v) for v in metrics[i]]
             row.append(float(t_end[i]))
-            lines.append(",".join(_fmt(v.item() if isinstance(v, np.generic) else v)
+            lines.append(",".join(_cell(v.item() if isinstance(v, np.generic) else v)
                                   for v in row))
     return "\n".join(lines) + "\n"
 

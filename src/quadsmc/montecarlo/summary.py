@@ -6,7 +6,6 @@ those settled and held (quadsmc.simulate.settled_and_held: the band entered at l
 SETTLING_HOLD_S before the run's end)."""
 from __future__ import annotations
 
-import math
 from typing import Any, Dict, Sequence
 
 import numpy as np
@@ -19,15 +18,25 @@ from .engine import metric_names
 SETTLING_SUFFIXES = (".settling_time_2pct", ".settling_time_5pct")
 
 
+def _float_cells(column: np.ndarray) -> list:
+    """The text of each double of a column: repr (the shortest text that reads back to the same
+    double), '' where it is not finite. Python's repr is mapped over the column at once (a
+    million cells in a large runs.csv)."""
+    cells = list(map(repr, column.tolist()))
+    for i in np.flatnonzero(~np.isfinite(column)):
+        cells[i] = ""
+    return cells
+
+
 def _fmt(v: Any) -> str:
-    if type(v) is float:   # the common cell first (a million in a large runs.csv)
-        return repr(v) if math.isfinite(v) else ""
+    """The text of one cell: a float by _float_cells, a string quoted when it holds a comma,
+    '' for None."""
+    if isinstance(v, (float, np.floating)):
+        return _float_cells(np.array([float(v)]))[0]
     if isinstance(v, str):
         return v if "," not in v else '"' + v.replace('"', '""') + '"'
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+    if v is None:
         return ""
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
     return str(v)
 
 
@@ -36,8 +45,11 @@ def _status_text(code: int) -> str:
 
 
 def _cells(values: np.ndarray) -> list:
-    """_fmt of every value of a column, read out of NumPy at once."""
-    return [_fmt(v) for v in np.asarray(values).tolist()]
+    """_fmt of every value of a column: a float column through _float_cells at once."""
+    array = np.asarray(values)
+    if array.dtype.kind == "f":
+        return _float_cells(array.astype(np.float64, copy=False))
+    return [_fmt(v) for v in array.tolist()]
 
 
 def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seeds: np.ndarray,
@@ -50,8 +62,7 @@ def write_runs_csv(path: str, controllers: Sequence[str], runs: np.ndarray, seed
     header = ["run", "seed", "controller"] + list(draws) + ["status", "fail_time"] + names \
         + ["t_end"]
     run_cells, seed_cells = _cells(runs), _cells(seeds)
-    draw_cells = [[_fmt(v.item() if isinstance(v, np.generic) else v)
-                   for v in (draws[k][run] for run in runs)] for k in draws]
+    draw_cells = [_cells(np.asarray(draws[k])[np.asarray(runs)]) for k in draws]
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(",".join(header) + "\n")
