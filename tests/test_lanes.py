@@ -198,6 +198,42 @@ def test_batches_of_1_w_minus_1_w_plus_1_equal_single_flights(name, controller):
         assert _same_bytes(got, ref, n), (name, n, "metrics only")
 
 
+TURBULENCE_CASES = {
+    # the turbulence in lanes (lanes/dryden_lane.h), every flight its own seed, mean wind,
+    # intensity, airspeed rule, floor and tolerance; some flights without turbulence
+    "in lanes": lambda i: {"wind.turbulence.airspeed_rule": "fixed" if i % 3 == 1 else "relative",
+                           "wind.turbulence.airspeed": 2.0 + i,
+                           "wind.turbulence.v_min": 0.5 + 0.1 * i,
+                           "wind.turbulence.airspeed_tolerance": 0.02 * (i % 4),
+                           "wind.turbulence.enabled": i % 5 != 3},
+    # a gust in the group: every flight's winds of a step one by one
+    "with a gust": lambda i: {"wind.gust.t_start": 0.1 + 0.02 * (i % 8), "wind.gust.duration": 0.2,
+                              "wind.gust.amplitude_x": 1.0 + 0.1 * i},
+    # flight by flight (qs_wind_step): gust rates, and update rates that differ in the group
+    "gust rates": lambda i: {"wind.turbulence.rates": True, "wind.turbulence.span": 0.3 + 0.01 * i},
+    "update rates": lambda i: {"wind.turbulence.update_hz": 100.0 if i % 2 else 50.0},
+}
+
+
+@pytest.mark.parametrize("case", sorted(TURBULENCE_CASES))
+@pytest.mark.parametrize("name", isa.NAMES)
+def test_turbulence_in_lanes_and_flight_by_flight_equals_single_flights(name, case):
+    level = _level_or_skip(name)
+    base = quadsmc.load_scenario("paper-dryden", {"sim.duration": 0.8})
+    n, every = 2 * max(level.width, 2) + 1, 5
+    scenarios = [with_values(_varied(i, base), TURBULENCE_CASES[case](i)) for i in range(n)]
+    for controller in ("ftsmc", "ntsmc"):
+        c_array = core.to_c_array(scenarios, controller)
+        capacity = int(lib.qs_record_count(ffi.addressof(c_array[0].sim), every))
+        ref, ref_records = _singles(c_array, n, capacity, every)
+        code, in_lanes, got, records = _batch(c_array, n, level, capacity, every)
+        assert code == 0 and in_lanes == n
+        assert _same_bytes(got, ref, n), (name, case, controller)
+        assert records.tobytes() == ref_records.tobytes(), (name, case, controller)
+        wind = records[:, :, list(core.RECORD_COLUMNS).index("wind_x")]
+        assert np.nanstd(wind) > 0   # the turbulence blew
+
+
 @pytest.mark.parametrize("name", isa.NAMES)
 def test_flights_leaving_the_domain_at_different_steps(name):
     """Mixed in one batch: flights that leave at the first step (z_dot so large that g + r

@@ -43,13 +43,14 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
                            || sc[0]->controller.kind == QS_CONTROLLER_STA
                            || sc[0]->controller.kind == QS_CONTROLLER_PID;
+    lane_wind air;                  /* every flight's wind (fly_lanes_wind.h) */
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
     qs_lane input[8], gamma[3][6], wind[3][3];
     qs_lane trig[4];   /* the paper plant's sines and cosines of the step's state (its RK4's first
                           stage and the tick's: qs_lane_paper_trig) */
-    int any_records = 0, moving_reference = 0, any_gust = 0, wind_changed = 1;
+    int any_records = 0, moving_reference = 0, wind_changed = 1;
     int lane_reference, reference_per_flight;
     size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
                                       1: the flights are looked at every step */
@@ -77,6 +78,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
         fk->wind_every = qs_sim_wind_every(fk->sc, h);
         qs_sensor_init(&fk->sensor, &fk->sc->noise, fk->sc->seed);
     }
+    wind_init(&air, f, count, h);
     for (k = 0; k < QS_W; ++k)   /* the lanes past count copy flight 0's */
         qs_run_metrics_lanes_put(&metrics, k, &f[k < count ? k : 0].metrics);
     for (i = 0; i < 12; ++i)
@@ -90,7 +92,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (k = 0; k < count; ++k) {
         any_records |= f[k].records != NULL;
         moving_reference |= f[k].sc->reference.kind != QS_REFERENCE_SETPOINT;
-        any_gust |= f[k].wind.active && f[k].sc->wind.gust.duration > 0;
         if (f[k].sc->wind.turbulence)
             turbulence_every = turbulence_every == 0 || turbulence_every == f[k].wind_every
                                ? f[k].wind_every : 1;
@@ -198,12 +199,13 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             for (i = 0; i < plant.n_input; ++i)
                 input[i] = plant.rigid ? laws.speed[i] : laws.input[i];
         stepper_rk4(&stepper, gamma[0], gamma[1], gamma[2]);
-        if (any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
-            winds_of_step(f, count, flying, t, h, wind);
+        if (air.any_gust || wind_changed)   /* otherwise every flight's wind is as it was */
+            winds_of_step(&air, f, count, flying, t, h, wind);
         wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, trig, x);
         if (turbulence_every && (step + 1) % turbulence_every == 0)
-            wind_changed |= turbulence_advance(f, count, flying, x + plant.velocity, step, h);
+            wind_changed |= turbulence_advance(&air, f, count, flying, x + plant.velocity, step,
+                                               h);
     }
     for (k = 0; k < count; ++k) {
         if (flying >> k & 1) {

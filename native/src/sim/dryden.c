@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "quadsmc_wind.h"
+#include "sim_internal.h"
 
 /* Series lengths: with ||A h|| <= 1/2 the k-th Van Loan term is at most 4h/(k+1)! of the leading
  * one (up to 4 orders later for the smallest entry), hence 4 + 20 terms for double, 4 + 12 for float. */
@@ -26,8 +27,8 @@
 #define DR_TAYLOR_TERMS 24
 #endif
 
-static const qs_real C1 = QS_R(0.5);                                  /* output weight of z1 */
-static const qs_real C2 = QS_R(0.86602540378443864676372317075294);   /* sqrt(3)/2, weight of z2 */
+static const qs_real C1 = QS_DRYDEN_C1;   /* output weight of z1 */
+static const qs_real C2 = QS_DRYDEN_C2;   /* sqrt(3)/2, weight of z2 */
 static const double FT = 0.3048;                  /* m per ft */
 static const double KNOT = 1852.0 / 3600.0;       /* m/s per kt */
 static const double PI_D = 3.14159265358979323846264338327950;
@@ -352,6 +353,13 @@ static void refresh_coeffs(qs_dryden_coeffs *c, const qs_dryden_params *p, qs_re
                     c->chol_r);
         c->rates_valid = 1;
     }
+}
+
+const qs_dryden_coeffs *qs_dryden_coeffs_at(qs_dryden_state *st, const qs_dryden_params *p,
+                                            qs_real V, qs_real dt)
+{
+    refresh_coeffs(&st->coef, p, V, dt, 0);
+    return &st->coef;
 }
 
 /* ------------------------------------------------------------------ state */

@@ -45,9 +45,11 @@ void qs_rng_init(qs_rng *rng, uint64_t seed, uint32_t stream)
 uint32_t qs_rng_next_u32(qs_rng *rng)
 {
     if (rng->buffered <= 0) {
-        uint32_t block[4];
-        qs_philox4x32_10(rng->counter, rng->key, block);
-        qs_rng_refill(rng, block);
+        qs_philox4x32_10(rng->counter, rng->key, rng->buffer);
+        rng->counter[0] += 1u;
+        if (rng->counter[0] == 0u)
+            rng->counter[1] += 1u;
+        rng->buffered = 4;
     }
     rng->buffered -= 1;
     return rng->buffer[3 - rng->buffered];
@@ -68,18 +70,31 @@ double qs_rng_uniform(qs_rng *rng)
     return qs_rng_uniform_from_bits(hi, lo);
 }
 
-/* Box-Muller: r = sqrt(-2 ln u1), (r cos 2 pi u2, r sin 2 pi u2); |z| <= 8.57 since u1 >= 2^-53. */
+/* Box-Muller on the uniforms of words (w0, w1) and (w2, w3): r = sqrt(-2 ln u1), first
+ * r cos 2 pi u2, second r sin 2 pi u2; |z| <= 8.57 since u1 >= 2^-53. The one evaluation of the
+ * pair for every caller (qs_rng_normal, the kernel's lanes). */
+void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
+                        double *second)
+{
+    const double u1 = qs_rng_uniform_from_bits(w0, w1);
+    const double u2 = qs_rng_uniform_from_bits(w2, w3);
+    const double r = sqrt(-2.0 * log(u1));
+    *second = r * sin(TWO_PI * u2);
+    *first = r * cos(TWO_PI * u2);
+}
+
 double qs_rng_normal(qs_rng *rng)
 {
-    double u1, u2, r;
+    uint32_t w[4];
+    double first;
+    int i;
     if (rng->has_spare) {
         rng->has_spare = 0;
         return rng->spare_normal;
     }
-    u1 = qs_rng_uniform(rng);
-    u2 = qs_rng_uniform(rng);
-    r = sqrt(-2.0 * log(u1));
-    rng->spare_normal = r * sin(TWO_PI * u2);
+    for (i = 0; i < 4; ++i)
+        w[i] = qs_rng_next_u32(rng);
+    qs_rng_normal_pair(w[0], w[1], w[2], w[3], &first, &rng->spare_normal);
     rng->has_spare = 1;
-    return r * cos(TWO_PI * u2);
+    return first;
 }

@@ -23,26 +23,18 @@ void qs_sinusoid_stepper_init(qs_sinusoid_stepper *st, const qs_sinusoids *d, qs
 void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
                       qs_real at_t[6], qs_real at_half[6], qs_real at_full[6]);
 
-/* A stream's next block handed over by its caller (rng.c): qs_rng_wants_block is 1 when the next
- * normal generates a block (no spare variate, no word left); that block is Philox(counter, key),
- * which the batch kernel computes for many streams at once over lanes (lanes/philox_lane.h) and
- * gives with qs_rng_refill, leaving the stream as qs_rng_next_u32 would have: the same draws. */
-static inline int qs_rng_wants_block(const qs_rng *rng)
-{
-    return rng->buffered <= 0 && !rng->has_spare;
-}
+/* The standard normal pair of four random words (rng.c's Box-Muller: qs_rng_normal's first
+ * variate and its spare when they are the stream's next four). */
+void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
+                        double *second);
 
-static inline void qs_rng_refill(qs_rng *rng, const uint32_t block[4])
-{
-    rng->buffer[0] = block[0];
-    rng->buffer[1] = block[1];
-    rng->buffer[2] = block[2];
-    rng->buffer[3] = block[3];
-    rng->counter[0] += 1u;
-    if (rng->counter[0] == 0u)
-        rng->counter[1] += 1u;
-    rng->buffered = 4;
-}
+/* dryden.c's output weights of the double-pole states z1, z2 (1/2, sqrt(3)/2), and its cached
+ * u, v, w coefficients for airspeed V (after the v_min floor) and step dt, computed when they are
+ * not the cached ones: what qs_dryden_step uses without gust rates (the kernel's lanes). */
+#define QS_DRYDEN_C1 QS_R(0.5)
+#define QS_DRYDEN_C2 QS_R(0.86602540378443864676372317075294)
+const qs_dryden_coeffs *qs_dryden_coeffs_at(qs_dryden_state *st, const qs_dryden_params *p,
+                                            qs_real V, qs_real dt);
 
 /* The wind of one run (wind.c). */
 typedef struct {

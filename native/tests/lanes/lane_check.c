@@ -41,9 +41,11 @@
  * cascade (lanes/pid_lane.h) over 40 ticks against qs_pid_update (command, memory, diag), and its
  * attitude and rate setpoints on thrust directions down and horizontal and attitudes opposite
  * the desired one; Philox4x32-10 over lanes (lanes/philox_lane.h), every lane its own counter and
- * key (words 0 and 2^32 - 1 among them), against rng.c's qs_philox4x32_10, and streams handed
- * those blocks (qs_rng_refill, whenever qs_rng_wants_block) drawing the same normals as streams
- * that make their own. */
+ * key (words 0 and 2^32 - 1 among them), against rng.c's qs_philox4x32_10; the Dryden turbulence
+ * over lanes (lanes/dryden_lane.h) over 400 steps, every lane its own seed, sigmas, lengths,
+ * standard, v_min, mean wind, airspeed rule (fixed or frozen-field) and tolerance, step and
+ * velocity (the airspeed crossing its tolerance and its floor), lanes that skip steps and a block
+ * counter that carries into its high word, against qs_wind_step on the lane's flight alone. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -54,6 +56,7 @@
 #include "../../src/lanes/metrics_lane.h"
 #include "../../src/lanes/mixer_lane.h"
 #include "../../src/lanes/paper_plant_lane.h"
+#include "../../src/lanes/dryden_lane.h"
 #include "../../src/lanes/philox_lane.h"
 #include "../../src/lanes/pid_lane.h"
 #include "../../src/lanes/reference_lane.h"
@@ -117,44 +120,88 @@ static int check_philox(long *checks)
             }
         }
     }
-    {   /* streams fed their blocks from outside against streams that make them (a 64-bit
-           counter carry included) */
-        qs_rng own[QS_W], fed[QS_W];
-        int step;
+    return failed;
+}
+
+/* A wind with turbulence for lane k of the turbulence check: every field its own. */
+static void random_turbulent_wind(unsigned long *rng, int k, qs_wind_config *w)
+{
+    memset(w, 0, sizeof *w);
+    w->mean_speed = k % 3 == 0 ? QS_R(0.0) : draw(rng, 0, 6);
+    w->mean_heading = draw(rng, -4, 4);
+    w->turbulence = 1;
+    qs_dryden_params_default(&w->dryden);
+    w->dryden.standard = k % 2 ? QS_MIL_HDBK_1797 : QS_MIL_F_8785C;
+    w->dryden.sigma_u = draw(rng, 0.1, 2);
+    w->dryden.sigma_v = draw(rng, 0.1, 2);
+    w->dryden.sigma_w = draw(rng, 0.1, 2);
+    w->dryden.L_u = draw(rng, 1, 200);
+    w->dryden.L_v = draw(rng, 1, 200);
+    w->dryden.L_w = draw(rng, 0.5, 50);
+    w->dryden.v_min = k % 4 == 1 ? QS_R(0.0) : draw(rng, 0.2, 3);   /* 0: the 1 m/s floor */
+    w->airspeed_fixed = k % 5 == 2;
+    w->airspeed = draw(rng, 0.5, 20);
+    w->airspeed_tolerance = k % 3 == 1 ? QS_R(0.0) : draw(rng, 0, 0.1);
+}
+
+static int check_turbulence(long *checks)
+{
+    unsigned long rng = 17;
+    qs_wind_config config[QS_W];
+    qs_wind_state lane_flight[QS_W], own[QS_W];
+    qs_wind_state *ws[QS_W];
+    const qs_wind_config *w[QS_W];
+    qs_lane_turbulence t;
+    qs_real dt[QS_W];
+    int failed = 0, k, i, step;
+    memset(&t, 0, sizeof t);
+    for (k = 0; k < QS_W; ++k) {
+        qs_real v0[3];
+        random_turbulent_wind(&rng, k, &config[k]);
+        for (i = 0; i < 3; ++i)
+            v0[i] = draw(&rng, -3, 3);
+        qs_wind_init(&own[k], &config[k], 1000003u * (uint64_t)(k + 1), v0);
+        if (k == QS_W - 1)   /* the u stream's block counter carries within the check */
+            own[k].dryden.rng[0].counter[0] = 0xFFFFFFF0u;
+        lane_flight[k] = own[k];
+        dt[k] = k % 2 ? QS_R(0.01) : draw(&rng, 0.001, 0.05);
+        failed += !qs_lane_turbulence_fits(&lane_flight[k], &config[k], dt[k]);
+        ++*checks;
+        qs_lane_turbulence_put(&t, k, &lane_flight[k], &config[k], dt[k]);
+        ws[k] = &lane_flight[k];
+        w[k] = &config[k];
+    }
+    for (step = 0; step < 400; ++step) {
+        qs_lane velocity[3], world[3];
+        unsigned stepping = 0;
         for (k = 0; k < QS_W; ++k) {
-            qs_rng_init(&own[k], 0x9E3779B97F4A7C15ull * (uint64_t)(k + 1), (uint32_t)k);
-            own[k].counter[0] = 0xFFFFFFF0u;
-            fed[k] = own[k];
+            const int phase = step % 50;   /* in the air's mean: still, slow (about the floor
+                                              v_min), fast */
+            const qs_real reach = phase < 15 ? QS_R(0.0) : phase < 35 ? QS_R(0.9) : QS_R(8.0);
+            for (i = 0; i < 3; ++i)
+                qs_lane_set(&velocity[i], k, own[k].mean[i] + draw(&rng, -reach, reach));
+            stepping |= (unsigned)((step + k) % 7 != 3) << k;
         }
-        for (step = 0; step < 64; ++step) {
-            qs_lane_u64 lanes[6];
-            unsigned served = 0;
-            for (k = 0; k < QS_W; ++k) {
-                for (i = 0; i < 4; ++i)
-                    QS_LANE_U64_SET(lanes[i], k, fed[k].counter[i]);
-                QS_LANE_U64_SET(lanes[4], k, fed[k].key[0]);
-                QS_LANE_U64_SET(lanes[5], k, fed[k].key[1]);
-                served |= (unsigned)qs_rng_wants_block(&fed[k]) << k;
-            }
-            qs_lane_philox4x32_10(lanes, lanes + 4);
-            for (k = 0; k < QS_W; ++k) {
-                int draws = 1 + (step + k) % 3;   /* 1 to 3 normals: spares kept and used */
-                if (served >> k & 1) {
-                    uint32_t block[4];
-                    for (i = 0; i < 4; ++i)
-                        block[i] = (uint32_t)QS_LANE_U64_GET(lanes[i], k);
-                    qs_rng_refill(&fed[k], block);
-                }
-                while (draws-- > 0) {
-                    failed += qs_rng_normal(&fed[k]) != qs_rng_normal(&own[k]);
-                    ++*checks;
-                }
-            }
-        }
+        qs_lane_turbulence_step(&t, ws, w, stepping, velocity, world);
         for (k = 0; k < QS_W; ++k) {
-            failed += fed[k].counter[0] != own[k].counter[0] || fed[k].counter[1] != own[k].counter[1];
-            ++*checks;
+            qs_real v[3];
+            if (!(stepping >> k & 1))
+                continue;
+            for (i = 0; i < 3; ++i)
+                v[i] = qs_lane_get(velocity[i], k);
+            qs_wind_step(&own[k], &config[k], v, dt[k]);
+            for (i = 0; i < 3; ++i) {
+                failed += !same_bits(qs_lane_get(world[i], k), own[k].turbulence[i]);
+                failed += !same_bits(lane_flight[k].turbulence[i], own[k].turbulence[i]);
+                *checks += 2;
+            }
         }
+    }
+    {   /* a wind with gust rates is not for the lanes */
+        qs_wind_config rates = config[0];
+        rates.dryden.enable_rates = 1;
+        failed += qs_lane_turbulence_fits(&own[0], &rates, QS_R(0.01)) != 0;
+        ++*checks;
     }
     return failed;
 }
@@ -1844,5 +1891,5 @@ int LANE_CHECK(long *checks)
            + check_rigid_body_domain(checks)
            + check_metrics(checks) + check_measure_and_euler(checks) + check_se3(checks)
            + check_mixer(checks) + check_sta(checks) + check_reference(checks)
-           + check_pid(checks) + check_philox(checks);
+           + check_pid(checks) + check_philox(checks) + check_turbulence(checks);
 }
