@@ -659,6 +659,28 @@ def test_disk_full_keeps_the_chunks_done_and_resumes(reference, tmp_path, capsys
     assert _files(out) == _files(reference)
 
 
+def test_a_figure_that_cannot_be_written_is_one_error_after_the_tables(tmp_path, monkeypatch):
+    """The figures are drawn in a thread beside runs.csv and summary.json: a disk full under
+    one of them is the one-line error naming it, raised once the tables are whole."""
+    def full(fig, path):
+        mc_plots.plt.close(fig)
+        if "distributions.png" in path:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        with open(path, "wb") as f:
+            f.write(b"\x89PNG\r\n\x1a\n")
+    monkeypatch.setattr(mc_plots, "_save", full)
+    out = tmp_path / "mc"
+    with pytest.raises(quadsmc.ScenarioError) as caught:
+        run_montecarlo(quadsmc.load_scenario("paper", {"sim.duration": 1.0}), runs=3, seed=2,
+                       out_dir=str(out))
+    message = str(caught.value)
+    assert message.startswith(f"cannot write {out / 'distributions.png'}: ")
+    assert os.strerror(errno.ENOSPC) in message and "run the same command again" in message
+    with open(out / "runs.csv", encoding="utf-8") as f:
+        assert len(list(csv.DictReader(f))) == 6
+    assert json.loads((out / "summary.json").read_text())["meta"]["runs"] == 3
+
+
 def test_an_interrupted_merge_leaves_no_mixed_file(reference, tmp_path, capsys, monkeypatch):
     import quadsmc.montecarlo as mc
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib
 import os
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Optional, Sequence
 
 from .. import __version__, isa
@@ -178,22 +179,32 @@ def _write_outputs(out_dir: str, spec: Spec, base: Scenario, layout: Layout, dra
     meta = {"quadsmc": __version__, "scenario": base.name, "runs": spec.runs, "seed": spec.seed,
             "controllers": list(spec.controllers), "varies": [v.text() for v in spec.varies],
             "chunk_size": spec.chunk_size, "chunks": spec.chunks}
-    path = os.path.join(out_dir, "runs.csv")
-    with writing(path, "the chunks are kept: run the same command again to finish"):
-        write_runs_csv(path, spec.controllers, arrays["runs"], arrays["seeds"], draws, arrays)
-    data = summary(spec.controllers, arrays, meta)
-    path = os.path.join(out_dir, "summary.json")
-    with writing(path, "the chunks are kept: run the same command again to finish"):
-        write_summary(path, data)
+    kept = "the chunks are kept: run the same command again to finish"
     title = f"{base.name}: {spec.runs} runs, seed {spec.seed}" + (
         "; " + ", ".join(v.text() for v in spec.varies) if spec.varies else "")
-    path = os.path.join(out_dir, "envelope.png")
-    with writing(path, "the chunks are kept: run the same command again to finish"):
-        envelope_figure(path, base, spec.controllers, layout.envelope_dt, arrays, title)
-    path = os.path.join(out_dir, "distributions.png")
-    with writing(path, "the chunks are kept: run the same command again to finish"):
-        distributions_figure(path, spec.controllers, arrays, title,
-                             tracking=base.reference.kind != "setpoint")
+
+    def figures() -> None:
+        path = os.path.join(out_dir, "envelope.png")
+        with writing(path, kept):
+            envelope_figure(path, base, spec.controllers, layout.envelope_dt, arrays, title)
+        path = os.path.join(out_dir, "distributions.png")
+        with writing(path, kept):
+            distributions_figure(path, spec.controllers, arrays, title,
+                                 tracking=base.reference.kind != "setpoint")
+
+    # the figures are drawn in a thread while runs.csv and summary.json are written: Agg's
+    # rasterising lets go of Python's lock, so the two overlap (a quarter of this phase); an
+    # error of either is raised here, the tables' first
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="quadsmc-figures") as pool:
+        drawn = pool.submit(figures)
+        path = os.path.join(out_dir, "runs.csv")
+        with writing(path, kept):
+            write_runs_csv(path, spec.controllers, arrays["runs"], arrays["seeds"], draws, arrays)
+        data = summary(spec.controllers, arrays, meta)
+        path = os.path.join(out_dir, "summary.json")
+        with writing(path, kept):
+            write_summary(path, data)
+        drawn.result()
     log(f"wrote {out_dir}/runs.csv, summary.json, envelope.png and distributions.png")
     return data
 
