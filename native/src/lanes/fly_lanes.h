@@ -43,7 +43,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     const int moment_law = sc[0]->controller.kind == QS_CONTROLLER_SE3
                            || sc[0]->controller.kind == QS_CONTROLLER_STA
                            || sc[0]->controller.kind == QS_CONTROLLER_PID;
-    lane_wind air;                  /* every flight's wind (fly_lanes_wind.h) */
     qs_run_metrics_lanes metrics;   /* every flight's metrics in its lane (lanes/metrics_lane.h) */
     qs_lane_measurement truth;      /* the rigid body's ideal measurement at the step */
     qs_lane paper_lanes[12];        /* the rigid body's paper 12-state (in truth) */
@@ -58,6 +57,9 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     int status[QS_W], i, k, live = count;
     unsigned flying = 0;   /* the flights still flying: bit k for flight k */
     size_t step;
+    lane_wind air;   /* every flight's wind (fly_lanes_wind.h); declared last: in the middle of the
+                        locals it moved the frame so that the scalar rigid-body kernel ran 30 %
+                        slower at the same instructions (docs/lanes.md) */
 
     for (k = 0; k < QS_W; ++k) {
         const qs_scenario *s = sc[k < count ? k : 0];
