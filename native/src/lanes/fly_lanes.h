@@ -7,9 +7,11 @@
  * (lanes/paper_plant_lane.h, rigid_body_lane.h, sinusoids_lane.h); the ideal measurement; every
  * controller (paper_laws_lane.h, se3_lane.h, pid_lane.h, sta_lane.h) with the mixer
  * (mixer_lane.h) and the command's conversions (euler_lane.h); the periodic references
- * (reference_lane.h); the streaming metrics (metrics_lane.h, one update per step). Per flight,
- * through the very functions qs_simulate calls (sim_internal.h): the piecewise references, the
- * turbulence at its own rate, the sensor model and the accelerometer, the records and the exits.
+ * (reference_lane.h); the streaming metrics (metrics_lane.h, one update per step); the Dryden
+ * turbulence at its own rate and the winds without gusts (fly_lanes_wind.h, dryden_lane.h). Per
+ * flight, through the very functions qs_simulate calls (sim_internal.h): the piecewise
+ * references, the turbulence with gust rates or rates that differ in the group, the winds with a
+ * gust, the sensor model and the accelerometer, the records and the exits.
  * So a flight's result is the same bits whatever the width, the level and its neighbours in the
  * group. A flight that leaves the domain records its status, time and state as qs_simulate does
  * and stops counting (its metrics taken out of its lane then, the others' at the end); its lane
