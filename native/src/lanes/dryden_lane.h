@@ -9,10 +9,9 @@
  * with u's spare variate. What stays per flight: the filter coefficients, recomputed by
  * dryden.c's own cache (qs_dryden_coeffs_at) for the lanes whose airspeed moved past the
  * tolerance, and the pair itself, rng.c's qs_rng_normal_pair (libm's log, sin and cos),
- * called lane by lane. The world-frame
- * turbulence of each step is written to the flight's qs_wind_state, where the kernel's winds and
- * records read it; the rest of that state (its filters, streams and airspeed) is left as it was
- * at the start and is not read. */
+ * called lane by lane. The world-frame turbulence of each step is written to the flight's
+ * qs_wind_state, where the kernel's winds and records read it; the rest of that state (its
+ * filters, streams and airspeed) is left as it was at the start and is not read. */
 #ifndef QUADSMC_DRYDEN_LANE_H
 #define QUADSMC_DRYDEN_LANE_H
 
@@ -48,12 +47,6 @@ static inline int qs_lane_turbulence_fits(const qs_wind_state *ws, const qs_wind
     return 1;
 }
 
-/* v_min as qs_dryden_airspeed applies it (1 m/s unless a positive, finite one is set). */
-static inline qs_real qs_lane_turbulence_v_min(const qs_dryden_params *p)
-{
-    return (p->v_min > QS_R(0.0) && p->v_min < QS_R(1e30)) ? p->v_min : QS_R(1.0);
-}
-
 /* Lane k from flight k's wind state just after qs_wind_init (qs_lane_turbulence_fits) and its
  * step dt. */
 static void qs_lane_turbulence_put(qs_lane_turbulence *t, int k, const qs_wind_state *ws,
@@ -81,7 +74,7 @@ static void qs_lane_turbulence_put(qs_lane_turbulence *t, int k, const qs_wind_s
     qs_lane_set(&t->heading_sin, k, ws->heading_sin);
     qs_lane_set(&t->fixed_airspeed, k, w->airspeed);
     qs_lane_mask_set(&t->fixed, k, w->airspeed_fixed);
-    qs_lane_set(&t->v_min, k, qs_lane_turbulence_v_min(&w->dryden));
+    qs_lane_set(&t->v_min, k, qs_dryden_v_min(&w->dryden));
     qs_lane_set(&t->tolerance, k, w->airspeed_tolerance);
     qs_lane_set(&t->dt, k, dt);
 }

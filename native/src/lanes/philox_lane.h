@@ -1,8 +1,8 @@
 /* philox_lane.h - Philox4x32-10 (Salmon et al., SC'11) over lanes: QS_W blocks at once, one per
  * lane, each with its own counter and key. Integer arithmetic only, so a lane's block is the same
  * bits as the one-lane function's; sim/rng.c's qs_philox4x32_10 is this at QS_W = 1, and the
- * batch kernel draws every turbulence stream's next block of a group's flights with it
- * (fly_lanes_plant.h's turbulence_blocks).
+ * batch kernel draws the next block of a group's turbulence streams with it (dryden_lane.h's
+ * turbulence_pairs).
  *
  * A lane holds each 32-bit word in a 64-bit integer (qs_lane_u64): the round's 32 x 32 -> 64-bit
  * products are then one unsigned multiply of the low halves per lane (pmuludq; GCC 12 does not

@@ -35,10 +35,16 @@ static const double PI_D = 3.14159265358979323846264338327950;
 
 /* ------------------------------------------------------------------ small helpers */
 
-/* dryden.md: V = max(airspeed, V_min), V_min = 1 m/s unless the user sets a positive one. */
+/* dryden.md: V_min = 1 m/s unless the user sets a positive (finite) one. */
+qs_real qs_dryden_v_min(const qs_dryden_params *p)
+{
+    return (p->v_min > QS_R(0.0) && p->v_min < QS_R(1e30)) ? p->v_min : QS_R(1.0);
+}
+
+/* dryden.md: V = max(airspeed, V_min). */
 qs_real qs_dryden_airspeed(const qs_dryden_params *p, qs_real airspeed)
 {
-    const qs_real vmin = (p->v_min > QS_R(0.0) && p->v_min < QS_R(1e30)) ? p->v_min : QS_R(1.0);
+    const qs_real vmin = qs_dryden_v_min(p);
     return airspeed > vmin ? airspeed : vmin;   /* NaN airspeed -> vmin */
 }
 

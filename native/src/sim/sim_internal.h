@@ -31,6 +31,7 @@ void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, doub
 /* dryden.c's output weights of the double-pole states z1, z2 (1/2, sqrt(3)/2), and its cached
  * u, v, w coefficients for airspeed V (after the v_min floor) and step dt, computed when they are
  * not the cached ones: what qs_dryden_step uses without gust rates (the kernel's lanes). */
+qs_real qs_dryden_v_min(const qs_dryden_params *p);   /* the floor qs_dryden_airspeed applies */
 #define QS_DRYDEN_C1 QS_R(0.5)
 #define QS_DRYDEN_C2 QS_R(0.86602540378443864676372317075294)
 const qs_dryden_coeffs *qs_dryden_coeffs_at(qs_dryden_state *st, const qs_dryden_params *p,
