@@ -53,8 +53,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
                           stage and the tick's: qs_lane_paper_trig) */
     int any_records = 0, moving_reference = 0, wind_changed = 1;
     int lane_reference, reference_per_flight;
-    size_t turbulence_every = 0;   /* the turbulence's steps where every flight's are the same, else
-                                      1: the flights are looked at every step */
     qs_lane x[QS_PLANT_MAX_STATE];
     int status[QS_W], i, k, live = count;
     unsigned flying = 0;   /* the flights still flying: bit k for flight k */
@@ -96,9 +94,6 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
     for (k = 0; k < count; ++k) {
         any_records |= f[k].records != NULL;
         moving_reference |= f[k].sc->reference.kind != QS_REFERENCE_SETPOINT;
-        if (f[k].sc->wind.turbulence)
-            turbulence_every = turbulence_every == 0 || turbulence_every == f[k].wind_every
-                               ? f[k].wind_every : 1;
     }
     reference_per_flight = moving_reference && !lane_reference;
     for (i = 0; i < 8; ++i)
@@ -207,7 +202,7 @@ int QS_LANES_ENTRY(const qs_scenario *const sc[], int count, qs_record *const re
             winds_of_step(&air, f, count, flying, t, h, wind);
         wind_changed = 0;
         plant_step(&plant, stepper.h, input, gamma, wind, trig, x);
-        if (turbulence_every && (step + 1) % turbulence_every == 0)
+        if (air.every && (step + 1) % air.every == 0)
             wind_changed |= turbulence_advance(&air, f, count, flying, x + plant.velocity, step,
                                                h);
     }

@@ -16,12 +16,13 @@ typedef struct {
     qs_lane mean[3], turbulence[3];   /* every flight's mean wind and turbulence, world frame */
     qs_lane_mask active;              /* the flights with any wind (qs_wind_state's active) */
     int any_gust;                     /* some flight has a gust */
+    size_t every;   /* the plant steps between turbulence steps where every flight's are the same,
+                       else 1 (the flights are looked at every step); 0: no turbulence */
 } lane_wind;
 
 /* After each flight's qs_wind_init and wind_every. */
 static void wind_init(lane_wind *lw, const lane_flight *f, int count, qs_real h)
 {
-    size_t every = 0;
     int i, k;
     memset(lw, 0, sizeof *lw);
     lw->in_lanes = 1;
@@ -36,11 +37,11 @@ static void wind_init(lane_wind *lw, const lane_flight *f, int count, qs_real h)
     for (k = 0; k < count; ++k) {
         const qs_wind_config *w = &f[k].sc->wind;
         const qs_real dt = (qs_real)f[k].wind_every * h;
+        const int same = lw->every == 0 || lw->every == f[k].wind_every;
         if (!w->turbulence)
             continue;
-        lw->in_lanes &= qs_lane_turbulence_fits(&f[k].wind, w, dt)
-                        && (every == 0 || every == f[k].wind_every);
-        every = f[k].wind_every;
+        lw->in_lanes &= same && qs_lane_turbulence_fits(&f[k].wind, w, dt);
+        lw->every = same ? f[k].wind_every : 1;
         qs_lane_turbulence_put(&lw->lanes, k, &f[k].wind, w, dt);
     }
 }
