@@ -31,6 +31,14 @@ qs_real qs_cbrt(qs_real x);
 #define QS_CBRT qs_cbrt
 #endif
 
+/* atan2 in double: the core's own (lanes/lane_atan2.h) at one lane, the batch kernels' bits at
+ * every level and on every platform; in float libm's atan2f */
+#ifndef QS_USE_FLOAT
+qs_real qs_atan2(qs_real y, qs_real x);
+#undef QS_ATAN2
+#define QS_ATAN2 qs_atan2
+#endif
+
 /* sin and cos on every path, both builds: the core's own (lanes/lane_sincos.h), not libm's, so
  * that a flight gives the same bits alone, in any group of lanes and at any ISA level (docs/lanes.md),
  * and whatever the platform's libm. */

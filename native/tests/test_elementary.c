@@ -4,7 +4,8 @@
  * lets libm report a range or domain error; and the Table 1 sinusoids at t = 10,000 s given in two
  * parts (sinusoids.c) against the closed form: in float as accurate as at t = 0, in double within
  * 1e-10 of the amplitude; in double, the core's cube root (lanes/lane_cbrt.h) against long double
- * and, where libm is glibc's, bit for bit against its cbrt. Built strict, sanitized and float by
+ * and, where libm is glibc's, bit for bit against its cbrt, and the core's atan2
+ * (lanes/lane_atan2.h) against long double and C99's special values. Built strict, sanitized and float by
  * native/Makefile. */
 #include <errno.h>
 #include <float.h>
@@ -14,17 +15,21 @@
 
 #include "check.h"
 #include "../src/internal.h"
+#include "../src/lanes/lane_atan2.h"
 #include "../src/lanes/lane_sincos.h"
 
 #ifdef QS_USE_FLOAT
 #define MANTISSA_BITS 24
+#define SPACING_MIN 0x1p-149L   /* the smallest subnormal */
 #define EXP_RANGE 87.0L
 #else
 #define MANTISSA_BITS 53
+#define SPACING_MIN 0x1p-1074L
 #define EXP_RANGE 700.0L
 #endif
 
-/* |computed - exact| in units of the last place of qs_real at exact. */
+/* |computed - exact| in units of the last place of qs_real at exact (the subnormals' spacing
+ * below the normal range). */
 static double ulps(qs_real computed, long double exact)
 {
     int e;
@@ -33,6 +38,7 @@ static double ulps(qs_real computed, long double exact)
         return computed == 0 ? 0 : 1e30;
     frexpl(exact, &e);
     spacing = ldexpl(1.0L, e - MANTISSA_BITS);
+    spacing = spacing < SPACING_MIN ? SPACING_MIN : spacing;
     return (double)(fabsl((long double)computed - exact) / spacing);
 }
 
@@ -244,6 +250,89 @@ static void test_cbrt(void)
     CHECK(qs_cbrt(8.0) == 2.0 && qs_cbrt(-8.0) == -2.0
           && ulps(qs_cbrt(0x1p-1074), cbrtl(0x1p-1074L)) <= 4.0, "cbrt(+-8), of 2^-1074");
 }
+/* The core's atan2 (lanes/lane_atan2.h at one lane): within QS_ATAN2_ULP of atan2l
+ *  - over pairs of binades of y and x from 2^-1074 to 2^1023 (every 7th exponent of each, the
+ *    ratio's every binade met), every sign, mantissas from a fixed LCG;
+ *  - on the unit square (rotation-matrix entries, the Euler angles' arguments);
+ *  - a few ulp either side of each interval's edge t = 7/16, 11/16, 19/16, 39/16 and of t = 1;
+ * and C99's special values (Annex F.9.1.4) exactly. */
+static double atan2_ulps(double y, double x)
+{
+    return ulps(qs_lane_atan2(y, x), atan2l((long double)y, (long double)x));
+}
+
+static double lcg_unit(unsigned long long *state)
+{
+    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*state >> 11) * 0x1p-53;
+}
+
+static void test_atan2(void)
+{
+    const double edges[5] = {0.4375, 0.6875, 1.0, 1.1875, 2.4375};
+    const double pi = 0x1.921fb54442d18p+1, half = 0x1.921fb54442d18p+0,
+                 quarter = 0x1.921fb54442d18p-1, three_quarters = 0x1.2d97c7f3321d2p+1;
+    unsigned long long state = 2718281828ULL;
+    double worst = 0;
+    long points = 0, differ = 0;
+    int ey, ex, j, k, s;
+    for (ey = -1074; ey <= 1023; ey += 7)
+        for (ex = -1074; ex <= 1023; ex += 7)
+            for (j = 0; j < 4; ++j) {
+                double y = ldexp(1.0 + lcg_unit(&state), ey), x = ldexp(1.0 + lcg_unit(&state), ex);
+                double u;
+                y = j & 1 ? -y : y;
+                x = j & 2 ? -x : x;
+                u = atan2_ulps(y, x);
+                worst = u > worst ? u : worst;
+                ++points;
+            }
+    for (j = 0; j < 400000; ++j) {
+        const double y = 2 * lcg_unit(&state) - 1, x = 2 * lcg_unit(&state) - 1;
+        const double u = atan2_ulps(y, x);
+        worst = u > worst ? u : worst;
+#ifdef __GLIBC__
+        differ += !same_bits(qs_lane_atan2(y, x), atan2(y, x));
+#endif
+        ++points;
+    }
+    for (k = 0; k < 5; ++k)
+        for (j = 0; j < 2000; ++j) {
+            const double x = 0.25 + lcg_unit(&state);
+            double y = edges[k] * x;
+            for (s = 0; s < (j % 8); ++s)
+                y = j & 8 ? nextafter(y, 0) : nextafter(y, 4);
+            worst = fmax(worst, fmax(atan2_ulps(y, x), atan2_ulps(y, -x)));
+            points += 2;
+        }
+    CHECK(worst <= QS_ATAN2_ULP, "atan2: %.3f ulp (bound %.1f)", worst, QS_ATAN2_ULP);
+    printf("INFO atan2: %.3f ulp over %ld points; on the unit square %.1f %% differ from libm's\n",
+           worst, points, 100.0 * (double)differ / 400000);
+    /* C99 F.9.1.4, both signs of y (atan2(-y, x) = -atan2(y, x)) */
+    for (s = 0; s < 2; ++s) {
+        const double sy = s ? -1.0 : 1.0;
+        CHECK(same_bits(qs_lane_atan2(sy * 0.0, -0.0), sy * pi)
+              && same_bits(qs_lane_atan2(sy * 0.0, 0.0), sy * 0.0)
+              && same_bits(qs_lane_atan2(sy * 0.0, -3.0), sy * pi)
+              && same_bits(qs_lane_atan2(sy * 0.0, 3.0), sy * 0.0), "atan2(+-0, x)");
+        CHECK(same_bits(qs_lane_atan2(sy * 2.0, 0.0), sy * half)
+              && same_bits(qs_lane_atan2(sy * 2.0, -0.0), sy * half)
+              && same_bits(qs_lane_atan2(sy * 0x1p-1074, -0.0), sy * half), "atan2(y, +-0)");
+        CHECK(same_bits(qs_lane_atan2(sy * 2.0, -HUGE_VAL), sy * pi)
+              && same_bits(qs_lane_atan2(sy * DBL_MAX, HUGE_VAL), sy * 0.0), "atan2(y, +-inf)");
+        CHECK(same_bits(qs_lane_atan2(sy * HUGE_VAL, 5.0), sy * half)
+              && same_bits(qs_lane_atan2(sy * HUGE_VAL, -DBL_MAX), sy * half)
+              && same_bits(qs_lane_atan2(sy * HUGE_VAL, -HUGE_VAL), sy * three_quarters)
+              && same_bits(qs_lane_atan2(sy * HUGE_VAL, HUGE_VAL), sy * quarter), "atan2(+-inf, x)");
+        CHECK(same_bits(qs_lane_atan2(sy * 1.0, 1.0), sy * quarter)
+              && same_bits(qs_lane_atan2(sy * DBL_MAX, DBL_MAX), sy * quarter)
+              && same_bits(qs_lane_atan2(sy * 0x1p-1074, -0x1p-1074), sy * three_quarters),
+              "atan2 on the diagonals");
+    }
+    CHECK(isnan(qs_lane_atan2(NAN, 1.0)) && isnan(qs_lane_atan2(1.0, NAN))
+          && isnan(qs_lane_atan2(NAN, 0.0)) && isnan(qs_lane_atan2(HUGE_VAL, NAN)),
+          "atan2 of NaN is NaN");
+}
 #endif
 
 static void test_special_values(void)
@@ -361,6 +450,7 @@ int main(void)
     test_sin_cos_are_the_lane_bits();
 #ifndef QS_USE_FLOAT
     test_cbrt();
+    test_atan2();
 #endif
     test_special_values();
     test_no_errno();

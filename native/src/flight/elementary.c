@@ -15,8 +15,10 @@
  *   pow:   x^e = e^(e log x) for x > 0, e log x carried in two parts (an exact product by fma).
  *   sin, cos: lanes/lane_sincos.h (fdlibm), one lane.
  *   cbrt (double): lanes/lane_cbrt.h (glibc's method), one lane.
+ *   atan2 (double): lanes/lane_atan2.h (fdlibm's reductions and polynomial), one lane.
  * Errors against a correctly rounded result are measured in native/tests/test_elementary.c. */
 #include "flight_internal.h"
+#include "../lanes/lane_atan2.h"
 #include "../lanes/lane_cbrt.h"
 #include "../lanes/lane_sincos.h"
 
@@ -274,5 +276,10 @@ qs_real qs_cos(qs_real x)
 qs_real qs_cbrt(qs_real x)
 {
     return qs_lane_cbrt(x);
+}
+
+qs_real qs_atan2(qs_real y, qs_real x)
+{
+    return qs_lane_atan2_branch_free(y, x);
 }
 #endif

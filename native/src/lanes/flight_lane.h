@@ -2,8 +2,8 @@
  * the set-point and the command, at one lane the scalar structs themselves (quadsmc_flight.h,
  * quadsmc_reference.h), at W lanes structs of the same field names whose reals are lanes (the
  * command's kind is the group's); and the functions libm computes for the scalar core (tanh,
- * atan, exp, atan2; cbrt in float), called lane by lane on the same arguments, which keeps their
- * bits (the cube root in double: lane_cbrt.h).
+ * atan, exp; cbrt and atan2 in float), called lane by lane on the same arguments, which keeps their
+ * bits (the cube root and atan2 in double: lane_cbrt.h, lane_atan2.h).
  * Shared by the paper's laws (paper_laws_lane.h), the attitude kinematics (euler_lane.h), the
  * rigid body's measurement (rigid_body_lane.h) and SE(3) (se3_lane.h). */
 #ifndef QUADSMC_FLIGHT_LANE_H
@@ -11,6 +11,7 @@
 
 #include "../internal.h"
 #include "lane.h"
+#include "lane_atan2.h"
 #include "lane_cbrt.h"
 
 #if QS_W == 1
@@ -167,7 +168,9 @@ static inline qs_lane qs_lane_cbrt(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_C
 static inline qs_lane qs_lane_tanh(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_TANH, x, y); return y; }
 static inline qs_lane qs_lane_atan(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_ATAN, x, y); return y; }
 static inline qs_lane qs_lane_exp(qs_lane x) { qs_lane y = x; QS_LANE_MAP1(QS_EXP, x, y); return y; }
-/* atan2(y, x) */
+/* atan2(y, x): in float (one lane) libm's atan2f; in double lane_atan2.h's */
+#ifdef QS_USE_FLOAT
 static inline qs_lane qs_lane_atan2(qs_lane y, qs_lane x) { qs_lane a = y; QS_LANE_MAP2(QS_ATAN2, y, x, a); return a; }
+#endif
 
 #endif /* QUADSMC_FLIGHT_LANE_H */

@@ -2,7 +2,8 @@
  * compiled once per ISA level by native/Makefile (QS_W and -march given there, LANE_CHECK naming
  * the entry point) and run by main.c where the processor has the level: every lane of
  * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
- * elementary.c), whichever arguments its neighbours hold; select, sqrt, abs, any, gather and
+ * elementary.c), whichever arguments its neighbours hold, and so do qs_lane_cbrt and
+ * qs_lane_atan2 of qs_cbrt and qs_atan2 (zeros, infinities, NaN, every quadrant and binade); select, sqrt, abs, any, gather and
  * scatter (a tail group included) against their scalar meaning; the paper's plant
  * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
  * and without body drag), state, input, disturbance and wind, against the scalar
@@ -1820,6 +1821,39 @@ int LANE_CHECK(long *checks)
                 if (failed < 5)
                     printf("FAIL W=%d lane %d: cbrt(%a) = %a; scalar %a\n", QS_W, k, (double)xk,
                            (double)qs_lane_get(y, k), (double)qs_cbrt(xk));
+                ++failed;
+            }
+            *checks += 1;
+        }
+    }
+    for (i = 0; i < N; ++i) {   /* atan2: neighbours from unrelated quadrants, binades, intervals */
+        qs_lane y = qs_lane_splat(0), x = qs_lane_splat(0), a;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            const qs_real u = (qs_real)j / N, sy = j % 3 == 0 ? -1 : 1, sx = j % 5 < 2 ? -1 : 1;
+            qs_real yk = sy * u, xk = sx * (1 - u) * QS_R(2.4375);   /* t = a / b over [0, inf) */
+            if (i % 4 == 1) {   /* binades apart: the scaling, subnormals */
+                yk = ldexp(yk, (int)(j % 2098) - 1074);
+                xk = ldexp(xk, (int)(j % 1999) - 1000);
+            }
+            if ((i + k) % 89 == 0) {
+                const qs_real special[6] = {QS_R(0.0), QS_R(-0.0), (qs_real)INFINITY,
+                                            -(qs_real)INFINITY, (qs_real)NAN, QS_R(1.0)};
+                yk = special[j % 6];
+                xk = special[(j / 6) % 6];
+            }
+            qs_lane_set(&y, k, yk);
+            qs_lane_set(&x, k, xk);
+        }
+        a = qs_lane_atan2(y, x);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real yk = qs_lane_get(y, k), xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(a, k), qs_atan2(yk, xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: atan2(%a, %a) = %a; scalar %a\n", QS_W, k,
+                           (double)yk, (double)xk, (double)qs_lane_get(a, k),
+                           (double)qs_atan2(yk, xk));
                 ++failed;
             }
             *checks += 1;
