@@ -20,21 +20,16 @@
 #include "flight_internal.h"
 #include "../lanes/lane_atan2.h"
 #include "../lanes/lane_cbrt.h"
+#include "log_constants.h"
 #include "../lanes/lane_sincos.h"
 
 #ifdef QS_USE_FLOAT
-#define LN2_HI QS_R(6.93138122558593750e-01)     /* 0x3f317180: 12 trailing zero bits */
-#define LN2_LO QS_R(9.05800061445916141e-06)
 #define EXP_ORDER 8                              /* r^9 / 9! < 2^-25 r on |r| <= ln 2 / 2 */
-#define LOG_ORDER 4                              /* f^10 / 11 < 2^-25 on |f| <= 0.172 */
 #define EXP_MAX QS_R(88.72283)                   /* e^x overflows beyond */
 #define EXP_MIN QS_R(-103.97208)                 /* e^x underflows to 0 beyond */
 #define TANH_ONE QS_R(9.1)                       /* tanh(x) rounds to 1 beyond */
 #else
-#define LN2_HI QS_R(6.93147180369123816490e-01)  /* fdlibm's ln2_hi: 32 trailing zero bits */
-#define LN2_LO QS_R(1.90821492927058770002e-10)
 #define EXP_ORDER 14                             /* r^15 / 15! < 2^-54 r */
-#define LOG_ORDER 10                             /* f^22 / 23 < 2^-54 */
 #define EXP_MAX QS_R(709.782712893384)
 #define EXP_MIN QS_R(-745.1332191019412)
 #define TANH_ONE QS_R(19.1)
@@ -55,14 +50,7 @@ static const qs_real EXPM1_COEFFICIENT[13] = {
     QS_R(1.14707455977297247139e-11)
 };
 
-/* 1/(2n + 1), n = 1 .. 10 (the first LOG_ORDER are used; R of log_parts is twice the series) */
-static const qs_real LOG_COEFFICIENT[10] = {
-    QS_R(3.33333333333333333333e-1), QS_R(2.00000000000000000000e-1),
-    QS_R(1.42857142857142857143e-1), QS_R(1.11111111111111111111e-1),
-    QS_R(9.09090909090909090909e-2), QS_R(7.69230769230769230769e-2),
-    QS_R(6.66666666666666666667e-2), QS_R(5.88235294117647058824e-2),
-    QS_R(5.26315789473684210526e-2), QS_R(4.76190476190476190476e-2)
-};
+static const qs_real LOG_COEFFICIENT[10] = QS_LOG_COEFFICIENTS;
 
 /* y 2^k, exactly unless the result is subnormal (then rounded at most once per factor 2^60). */
 static qs_real scale_by_power_of_two(qs_real y, long k)
@@ -103,7 +91,7 @@ static qs_real expm1_series(qs_real r)
 static long reduce_ln2(qs_real x, qs_real *r)
 {
     const long k = (long)(x * INV_LN2 + (x < 0 ? QS_R(-0.5) : QS_R(0.5)));   /* nearest */
-    *r = (x - (qs_real)k * LN2_HI) - (qs_real)k * LN2_LO;
+    *r = (x - (qs_real)k * QS_LN2_HI) - (qs_real)k * QS_LN2_LO;
     return k;
 }
 
@@ -168,13 +156,13 @@ static void log_parts(qs_real x, qs_real *hi, qs_real *lo)
     f = m - 1;   /* exact (Sterbenz) */
     s = f / (2 + f);
     z = s * s;
-    R = LOG_COEFFICIENT[LOG_ORDER - 1];
-    for (n = LOG_ORDER - 2; n >= 0; --n)
+    R = LOG_COEFFICIENT[QS_LOG_ORDER - 1];
+    for (n = QS_LOG_ORDER - 2; n >= 0; --n)
         R = R * z + LOG_COEFFICIENT[n];
     R *= 2 * z;
     hfsq = QS_R(0.5) * f * f;
-    small = (qs_real)k * LN2_LO - (hfsq - s * (hfsq + R));
-    big = (qs_real)k * LN2_HI;   /* exact */
+    small = (qs_real)k * QS_LN2_LO - (hfsq - s * (hfsq + R));
+    big = (qs_real)k * QS_LN2_HI;   /* exact */
     sum = big + f;               /* big + f = sum + error exactly (two-sum, larger first) */
     error = QS_FABS(big) >= QS_FABS(f) ? (big - sum) + f : (f - sum) + big;
     error += small;

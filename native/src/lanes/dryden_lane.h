@@ -8,8 +8,9 @@
  * drawn for all lanes at once by philox_lane.h, so a stream never holds words between steps)
  * with u's spare variate. What stays per flight: the filter coefficients, recomputed by
  * dryden.c's own cache (qs_dryden_coeffs_at) for the lanes whose airspeed moved past the
- * tolerance, and the pair itself, rng.c's qs_rng_normal_pair (libm's log, sin and cos),
- * called lane by lane. The world-frame turbulence of each step is written to the flight's
+ * tolerance. The Box-Muller pair is rng.c's qs_rng_normal_pair over lanes in double
+ * (qs_lane_normal_pair: the core's log and sine and cosine over lanes, lane_log.h and
+ * lane_sincos.h), lane by lane in float. The world-frame turbulence of each step is written to the flight's
  * qs_wind_state, where the kernel's winds and records read it; the rest of that state (its
  * filters, streams and airspeed) is left as it was at the start and is not read. */
 #ifndef QUADSMC_DRYDEN_LANE_H
@@ -18,6 +19,8 @@
 #include <math.h>
 
 #include "../sim/sim_internal.h"
+#include "lane_log.h"
+#include "lane_sincos.h"
 #include "philox_lane.h"
 
 typedef struct {
@@ -98,6 +101,26 @@ static void turbulence_coefficients(qs_lane_turbulence *t, int k, const qs_dryde
     qs_lane_set(&t->coef_airspeed, k, V);
 }
 
+#ifndef QS_USE_FLOAT
+/* rng.c's qs_rng_normal_pair over lanes, operation for operation (every lane its bits): the
+ * uniforms (k + 1/2) 2^-52 of the words (w0, w1) and (w2, w3), k < 2^52 made a double exactly
+ * by its bits under 2^52's, then r = sqrt(-2 log u1), first r cos 2 pi u2, second r sin 2 pi u2. */
+static inline void qs_lane_normal_pair(const qs_lane_u64 w[4], qs_lane *first, qs_lane *second)
+{
+    const qs_lane two52 = qs_lane_splat(0x1p52);
+    const qs_lane_u64 k1 = (w[0] << 20) | (w[1] >> 12), k2 = (w[2] << 20) | (w[3] >> 12);
+    const qs_lane u1 = ((qs_lane_from_bits(k1 | qs_lane_as_bits(two52)) - two52) + 0.5)
+                       * QS_RNG_TWO_POW_M52;
+    const qs_lane u2 = ((qs_lane_from_bits(k2 | qs_lane_as_bits(two52)) - two52) + 0.5)
+                       * QS_RNG_TWO_POW_M52;
+    const qs_lane r = qs_lane_sqrt(-2.0 * qs_lane_log_positive(u1));
+    qs_lane s, c;
+    qs_lane_sincos(QS_RNG_TWO_PI * u2, &s, &c);
+    *second = r * s;
+    *first = r * c;
+}
+#endif
+
 /* One Box-Muller pair of stream s for the lanes `wanted` (the next block of each, the counter
  * advanced past it, the 64-bit carry included); other lanes' first and second are left. */
 static void turbulence_pairs(qs_lane_turbulence *t, int s, unsigned wanted, qs_lane *first,
@@ -108,17 +131,30 @@ static void turbulence_pairs(qs_lane_turbulence *t, int s, unsigned wanted, qs_l
     for (i = 0; i < 4; ++i)
         block[i] = t->counter[s][i];
     qs_lane_philox4x32_10(block, t->key);
+#ifndef QS_USE_FLOAT
+    {
+        const qs_lane_mask drawn = qs_lane_mask_from_flags(wanted);
+        qs_lane z1, z2;
+        qs_lane_normal_pair(block, &z1, &z2);
+        *first = qs_lane_select(drawn, z1, *first);
+        *second = qs_lane_select(drawn, z2, *second);
+    }
+#endif
     for (k = 0; k < QS_W; ++k) {
-        double z1, z2;
         uint64_t lo;
-        uint32_t word[4];
         if (!(wanted >> k & 1))
             continue;
-        for (i = 0; i < 4; ++i)
-            word[i] = (uint32_t)QS_LANE_U64_GET(block[i], k);
-        qs_rng_normal_pair(word[0], word[1], word[2], word[3], &z1, &z2);
-        qs_lane_set(first, k, (qs_real)z1);
-        qs_lane_set(second, k, (qs_real)z2);
+#ifdef QS_USE_FLOAT
+        {
+            double z1, z2;
+            uint32_t word[4];
+            for (i = 0; i < 4; ++i)
+                word[i] = (uint32_t)QS_LANE_U64_GET(block[i], k);
+            qs_rng_normal_pair(word[0], word[1], word[2], word[3], &z1, &z2);
+            qs_lane_set(first, k, (qs_real)z1);
+            qs_lane_set(second, k, (qs_real)z2);
+        }
+#endif
         lo = (QS_LANE_U64_GET(t->counter[s][0], k) + 1u) & 0xFFFFFFFFu;
         QS_LANE_U64_SET(t->counter[s][0], k, lo);
         if (lo == 0u)

@@ -9,8 +9,6 @@
 #include "sim_internal.h"
 #include "../lanes/philox_lane.h"
 
-static const double TWO_PI = 6.283185307179586476925286766559;
-static const double TWO_POW_M52 = 1.0 / 4503599627370496.0;
 
 /* Philox4x32-10: lanes/philox_lane.h at one lane (the batch kernel's lanes run the same rounds). */
 void qs_philox4x32_10(const uint32_t counter[4], const uint32_t key[2], uint32_t out[4])
@@ -59,7 +57,7 @@ uint32_t qs_rng_next_u32(qs_rng *rng)
 double qs_rng_uniform_from_bits(uint32_t hi, uint32_t lo)
 {
     const uint64_t k = ((uint64_t)hi << 20) | (uint64_t)(lo >> 12);
-    return ((double)k + 0.5) * TWO_POW_M52;
+    return ((double)k + 0.5) * QS_RNG_TWO_POW_M52;
 }
 
 /* Uniform on (0, 1) from the next two words. */
@@ -72,15 +70,26 @@ double qs_rng_uniform(qs_rng *rng)
 
 /* Box-Muller on the uniforms of words (w0, w1) and (w2, w3): r = sqrt(-2 ln u1), first
  * r cos 2 pi u2, second r sin 2 pi u2; |z| <= 8.57 since u1 >= 2^-53. The one evaluation of the
- * pair for every caller (qs_rng_normal, the kernel's lanes). */
+ * pair for every caller (qs_rng_normal, the kernel's lanes). In double the log, sine and cosine
+ * are the core's own (flight/elementary.c, lanes/lane_sincos.h), so a draw is the same bits
+ * whatever the host's libm; the float build (whose simulations fly no turbulence) keeps libm's in
+ * double. */
 void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
                         double *second)
 {
     const double u1 = qs_rng_uniform_from_bits(w0, w1);
     const double u2 = qs_rng_uniform_from_bits(w2, w3);
+#ifdef QS_USE_FLOAT
     const double r = sqrt(-2.0 * log(u1));
-    *second = r * sin(TWO_PI * u2);
-    *first = r * cos(TWO_PI * u2);
+    *second = r * sin(QS_RNG_TWO_PI * u2);
+    *first = r * cos(QS_RNG_TWO_PI * u2);
+#else
+    const double r = sqrt(-2.0 * qs_log(u1));
+    double s, c;
+    qs_sincos(QS_RNG_TWO_PI * u2, &s, &c);
+    *second = r * s;
+    *first = r * c;
+#endif
 }
 
 double qs_rng_normal(qs_rng *rng)

@@ -27,6 +27,8 @@ void qs_sinusoids_rk4(qs_sinusoid_stepper *st, const qs_sinusoids *d,
  * variate and its spare when they are the stream's next four). */
 void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
                         double *second);
+#define QS_RNG_TWO_PI 6.283185307179586476925286766559   /* its 2 pi */
+#define QS_RNG_TWO_POW_M52 (1.0 / 4503599627370496.0)     /* its uniforms' spacing */
 
 /* dryden.c's output weights of the double-pole states z1, z2 (1/2, sqrt(3)/2), and its cached
  * u, v, w coefficients for airspeed V (after the v_min floor) and step dt, computed when they are

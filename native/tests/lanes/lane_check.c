@@ -3,7 +3,9 @@
  * the entry point) and run by main.c where the processor has the level: every lane of
  * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
  * elementary.c), whichever arguments its neighbours hold, and so do qs_lane_cbrt and
- * qs_lane_atan2 of qs_cbrt and qs_atan2 (zeros, infinities, NaN, every quadrant and binade); select, sqrt, abs, any, gather and
+ * qs_lane_atan2 of qs_cbrt and qs_atan2 (zeros, infinities, NaN, every quadrant and binade),
+ * qs_lane_log_positive of qs_log (every binade) and the Box-Muller pair over lanes
+ * (dryden_lane.h's qs_lane_normal_pair) of rng.c's qs_rng_normal_pair (words 0 and 2^32 - 1 too); select, sqrt, abs, any, gather and
  * scatter (a tail group included) against their scalar meaning; the paper's plant
  * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
  * and without body drag), state, input, disturbance and wind, against the scalar
@@ -1857,6 +1859,56 @@ int LANE_CHECK(long *checks)
                 ++failed;
             }
             *checks += 1;
+        }
+    }
+    for (i = 0; i < N; ++i) {   /* the log over lanes: positive finite, neighbours' binades apart */
+        qs_lane x = qs_lane_splat(1), y;
+        int k;
+        for (k = 0; k < QS_W; ++k) {
+            const long j = (i * 7919 + (long)k * 104729) % N;
+            qs_real v = ldexp(1 + (qs_real)j / N, (int)(j % 2098) - 1074);
+            if ((i + k) % 61 == 0)   /* the uniforms' ends, 1, sqrt(1/2)'s neighbours */
+                v = (k % 4 == 0) ? QS_R(0x1p-53) : (k % 4 == 1) ? 1 - QS_R(0x1p-53)
+                    : (k % 4 == 2) ? QS_R(1.0) : nextafter(QS_R(0.70710678118654752440), j % 2);
+            qs_lane_set(&x, k, v);
+        }
+        y = qs_lane_log_positive(x);
+        for (k = 0; k < QS_W; ++k) {
+            const qs_real xk = qs_lane_get(x, k);
+            if (!same_bits(qs_lane_get(y, k), qs_log(xk))) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: log(%a) = %a; qs_log %a\n", QS_W, k, (double)xk,
+                           (double)qs_lane_get(y, k), (double)qs_log(xk));
+                ++failed;
+            }
+            *checks += 1;
+        }
+    }
+    for (i = 0; i < N; ++i) {   /* Box-Muller over lanes against rng.c's pair, words at extremes */
+        qs_lane_u64 w[4];
+        qs_lane first, second;
+        uint32_t word[QS_W][4];
+        int k, m;
+        for (k = 0; k < QS_W; ++k)
+            for (m = 0; m < 4; ++m) {
+                const uint64_t h = ((uint64_t)(i + 1) * 0x9E3779B97F4A7C15ULL)
+                                   ^ ((uint64_t)(k * 4 + m + 1) * 0xC2B2AE3D27D4EB4FULL);
+                word[k][m] = (uint32_t)(h >> 17);
+                if ((i + k + m) % 53 == 0)
+                    word[k][m] = (i % 2) ? 0u : 0xFFFFFFFFu;
+                QS_LANE_U64_SET(w[m], k, word[k][m]);
+            }
+        qs_lane_normal_pair(w, &first, &second);
+        for (k = 0; k < QS_W; ++k) {
+            double z1, z2;
+            qs_rng_normal_pair(word[k][0], word[k][1], word[k][2], word[k][3], &z1, &z2);
+            if (!same_bits(qs_lane_get(first, k), z1) || !same_bits(qs_lane_get(second, k), z2)) {
+                if (failed < 5)
+                    printf("FAIL W=%d lane %d: normal pair %a, %a; rng.c %a, %a\n", QS_W, k,
+                           (double)qs_lane_get(first, k), (double)qs_lane_get(second, k), z1, z2);
+                ++failed;
+            }
+            *checks += 2;
         }
     }
     {   /* a mask's lanes: its bits, get and set */
