@@ -1745,6 +1745,24 @@ static int check_pid(long *checks)
     return failed;
 }
 
+/* How many lanes of y = f(x) over lanes differ from the scalar f of that lane's x, bit for bit
+ * (the first few printed while fewer than 5 failures are known). */
+static int unary_lanes_differ(const char *name, qs_lane x, qs_lane y, qs_real (*scalar)(qs_real),
+                              int failed)
+{
+    int k, differ = 0;
+    for (k = 0; k < QS_W; ++k) {
+        const qs_real xk = qs_lane_get(x, k), expected = scalar(xk);
+        if (!same_bits(qs_lane_get(y, k), expected)) {
+            if (failed + differ < 5)
+                printf("FAIL W=%d lane %d: %s(%a) = %a; scalar %a\n", QS_W, k, name, (double)xk,
+                       (double)qs_lane_get(y, k), (double)expected);
+            ++differ;
+        }
+    }
+    return differ;
+}
+
 int LANE_CHECK(long *checks)
 {
     enum { N = 200000 };
@@ -1817,16 +1835,8 @@ int LANE_CHECK(long *checks)
             qs_lane_set(&x, k, v);
         }
         y = qs_lane_cbrt(x);
-        for (k = 0; k < QS_W; ++k) {
-            const qs_real xk = qs_lane_get(x, k);
-            if (!same_bits(qs_lane_get(y, k), qs_cbrt(xk))) {
-                if (failed < 5)
-                    printf("FAIL W=%d lane %d: cbrt(%a) = %a; scalar %a\n", QS_W, k, (double)xk,
-                           (double)qs_lane_get(y, k), (double)qs_cbrt(xk));
-                ++failed;
-            }
-            *checks += 1;
-        }
+        failed += unary_lanes_differ("cbrt", x, y, qs_cbrt, failed);
+        *checks += QS_W;
     }
     for (i = 0; i < N; ++i) {   /* atan2: neighbours from unrelated quadrants, binades, intervals */
         qs_lane y = qs_lane_splat(0), x = qs_lane_splat(0), a;
@@ -1873,16 +1883,8 @@ int LANE_CHECK(long *checks)
             qs_lane_set(&x, k, v);
         }
         y = qs_lane_log_positive(x);
-        for (k = 0; k < QS_W; ++k) {
-            const qs_real xk = qs_lane_get(x, k);
-            if (!same_bits(qs_lane_get(y, k), qs_log(xk))) {
-                if (failed < 5)
-                    printf("FAIL W=%d lane %d: log(%a) = %a; qs_log %a\n", QS_W, k, (double)xk,
-                           (double)qs_lane_get(y, k), (double)qs_log(xk));
-                ++failed;
-            }
-            *checks += 1;
-        }
+        failed += unary_lanes_differ("log", x, y, qs_log, failed);
+        *checks += QS_W;
     }
     for (i = 0; i < N; ++i) {   /* Box-Muller over lanes against rng.c's pair, words at extremes */
         qs_lane_u64 w[4];
