@@ -24,14 +24,17 @@ from quadsmc.scenario import ScenarioError
 # sha256 of `quadsmc run PRESET --controller CONTROLLER`'s timeseries.csv before the laws took
 # references (the round-2 baseline), on x86-64 Linux; taken again, once, when the core's own sin
 # and cos replaced libm's (issue 10, docs/lanes.md: the last bits moved, at most 1e-12 of a
-# column's range for FTSMC and 6e-11 for NTSMC, whose sgn flips with them).
+# column's range for FTSMC and 6e-11 for NTSMC, whose sgn flips with them). paper-dryden's taken
+# again, once, when the turbulence's draws took the core's own log, sin and cos (2026-12-25,
+# docs/lanes.md "The core's own atan2 and Box-Muller": at most 5e-13 of a column's range for
+# FTSMC, 5e-11 for NTSMC); the other presets fly no turbulence and did not move.
 BASELINE_SHA256 = {
     ("paper", "ftsmc"): "72c33a0fc9fc2f9d5af44d81ed0c7f1d5bf1044dc93dd955277599d48d189ee5",
     ("paper", "ntsmc"): "9ac43052e836618708d308247e7dd838ea3486920a3e6b724cb66bdb78a348c8",
     ("paper-nominal", "ftsmc"): "d4d74e445917cbc923cf93240c2ae37db39929b2fe870ace07a60cc487d47fb2",
     ("paper-nominal", "ntsmc"): "4b9c5f1b8fd5b9eda3ebff811953a63de12eb38298dddae413c53517b27428db",
-    ("paper-dryden", "ftsmc"): "5f156ffc74ff1b9a9027968b7761dd03235b7158b3542ffa0c69b5e3de37df11",
-    ("paper-dryden", "ntsmc"): "c8df073955f7922d5119978d26fcc731055af63a6c1d0277954e17be1a73ddfc",
+    ("paper-dryden", "ftsmc"): "ea6e81c12016cc8a8157e2bde099f354a13aac26a1b2e8437c36724a96a71f29",
+    ("paper-dryden", "ntsmc"): "731a62968163d2b42755af39709d794278a4db573ebd22dd70c64c918070c851",
     ("paper-gust", "ftsmc"): "d4765676d1e58b202eeb50ed33e56f6ac9d467563856be683b440cb25dd4c972",
     ("paper-gust", "ntsmc"): "bfa72ba969c9ca4e90ffaec723b241064516f4414a3d6b21c540a68858f3b453",
 }
