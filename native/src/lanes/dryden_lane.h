@@ -8,9 +8,8 @@
  * drawn for all lanes at once by philox_lane.h, so a stream never holds words between steps)
  * with u's spare variate. What stays per flight: the filter coefficients, recomputed by
  * dryden.c's own cache (qs_dryden_coeffs_at) for the lanes whose airspeed moved past the
- * tolerance. The Box-Muller pair is rng.c's qs_rng_normal_pair over lanes in double
- * (qs_lane_normal_pair: the core's log and sine and cosine over lanes, lane_log.h and
- * lane_sincos.h), lane by lane in float. The world-frame turbulence of each step is written to the flight's
+ * tolerance. The Box-Muller pair is normal_lane.h's over lanes in double (rng.c's
+ * qs_rng_normal_pair is it at one lane), lane by lane in float. The world-frame turbulence of each step is written to the flight's
  * qs_wind_state, where the kernel's winds and records read it; the rest of that state (its
  * filters, streams and airspeed) is left as it was at the start and is not read. */
 #ifndef QUADSMC_DRYDEN_LANE_H
@@ -19,8 +18,7 @@
 #include <math.h>
 
 #include "../sim/sim_internal.h"
-#include "lane_log.h"
-#include "lane_sincos.h"
+#include "normal_lane.h"
 #include "philox_lane.h"
 
 typedef struct {
@@ -100,26 +98,6 @@ static void turbulence_coefficients(qs_lane_turbulence *t, int k, const qs_dryde
     }
     qs_lane_set(&t->coef_airspeed, k, V);
 }
-
-#ifndef QS_USE_FLOAT
-/* rng.c's qs_rng_normal_pair over lanes, operation for operation (every lane its bits): the
- * uniforms (k + 1/2) 2^-52 of the words (w0, w1) and (w2, w3), k < 2^52 made a double exactly
- * by its bits under 2^52's, then r = sqrt(-2 log u1), first r cos 2 pi u2, second r sin 2 pi u2. */
-static inline void qs_lane_normal_pair(const qs_lane_u64 w[4], qs_lane *first, qs_lane *second)
-{
-    const qs_lane two52 = qs_lane_splat(0x1p52);
-    const qs_lane_u64 k1 = (w[0] << 20) | (w[1] >> 12), k2 = (w[2] << 20) | (w[3] >> 12);
-    const qs_lane u1 = ((qs_lane_from_bits(k1 | qs_lane_as_bits(two52)) - two52) + 0.5)
-                       * QS_RNG_TWO_POW_M52;
-    const qs_lane u2 = ((qs_lane_from_bits(k2 | qs_lane_as_bits(two52)) - two52) + 0.5)
-                       * QS_RNG_TWO_POW_M52;
-    const qs_lane r = qs_lane_sqrt(-2.0 * qs_lane_log_positive(u1));
-    qs_lane s, c;
-    qs_lane_sincos(QS_RNG_TWO_PI * u2, &s, &c);
-    *second = r * s;
-    *first = r * c;
-}
-#endif
 
 /* One Box-Muller pair of stream s for the lanes `wanted` (the next block of each, the counter
  * advanced past it, the 64-bit carry included); other lanes' first and second are left. */

@@ -7,6 +7,7 @@
 
 #include "quadsmc_wind.h"
 #include "sim_internal.h"
+#include "../lanes/normal_lane.h"
 #include "../lanes/philox_lane.h"
 
 
@@ -70,25 +71,21 @@ double qs_rng_uniform(qs_rng *rng)
 
 /* Box-Muller on the uniforms of words (w0, w1) and (w2, w3): r = sqrt(-2 ln u1), first
  * r cos 2 pi u2, second r sin 2 pi u2; |z| <= 8.57 since u1 >= 2^-53. The one evaluation of the
- * pair for every caller (qs_rng_normal, the kernel's lanes). In double the log, sine and cosine
- * are the core's own (flight/elementary.c, lanes/lane_sincos.h), so a draw is the same bits
- * whatever the host's libm; the float build (whose simulations fly no turbulence) keeps libm's in
- * double. */
+ * pair for qs_rng_normal (and the kernel's lanes in float). In double it is lanes/normal_lane.h
+ * at one lane, as the kernel's turbulence is at W lanes (the core's own log, sine and cosine: the same bits whatever the host's libm); the
+ * float build (whose simulations fly no turbulence) keeps libm's in double. */
 void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
                         double *second)
 {
+#ifdef QS_USE_FLOAT
     const double u1 = qs_rng_uniform_from_bits(w0, w1);
     const double u2 = qs_rng_uniform_from_bits(w2, w3);
-#ifdef QS_USE_FLOAT
     const double r = sqrt(-2.0 * log(u1));
     *second = r * sin(QS_RNG_TWO_PI * u2);
     *first = r * cos(QS_RNG_TWO_PI * u2);
 #else
-    const double r = sqrt(-2.0 * qs_log(u1));
-    double s, c;
-    qs_sincos(QS_RNG_TWO_PI * u2, &s, &c);
-    *second = r * s;
-    *first = r * c;
+    const qs_lane_u64 w[4] = {w0, w1, w2, w3};
+    qs_lane_normal_pair(w, first, second);
 #endif
 }
 

@@ -4,8 +4,9 @@
  * qs_lane_sincos gives the bits of the scalar qs_sin and qs_cos (compiled for baseline x86-64 in
  * elementary.c), whichever arguments its neighbours hold, and so do qs_lane_cbrt and
  * qs_lane_atan2 of qs_cbrt and qs_atan2 (zeros, infinities, NaN, every quadrant and binade),
- * qs_lane_log_positive of qs_log (every binade) and the Box-Muller pair over lanes
- * (dryden_lane.h's qs_lane_normal_pair) of rng.c's qs_rng_normal_pair (words 0 and 2^32 - 1 too); select, sqrt, abs, any, gather and
+ * qs_lane_log_positive of qs_log (every binade), and the Box-Muller pair and its uniform over
+ * lanes (normal_lane.h) of rng.c's qs_rng_normal_pair (which is it at one lane) and
+ * qs_rng_uniform_from_bits (words 0 and 2^32 - 1 too); select, sqrt, abs, any, gather and
  * scatter (a tail group included) against their scalar meaning; the paper's plant
  * (lanes/paper_plant_lane.h) at W lanes, every lane with its own parameters (drag on, off, with
  * and without body drag), state, input, disturbance and wind, against the scalar
@@ -1888,7 +1889,7 @@ int LANE_CHECK(long *checks)
     }
     for (i = 0; i < N; ++i) {   /* Box-Muller over lanes against rng.c's pair, words at extremes */
         qs_lane_u64 w[4];
-        qs_lane first, second;
+        qs_lane first, second, uniform;
         uint32_t word[QS_W][4];
         int k, m;
         for (k = 0; k < QS_W; ++k)
@@ -1901,16 +1902,19 @@ int LANE_CHECK(long *checks)
                 QS_LANE_U64_SET(w[m], k, word[k][m]);
             }
         qs_lane_normal_pair(w, &first, &second);
+        uniform = qs_lane_uniform_of_words(w[0], w[1]);
         for (k = 0; k < QS_W; ++k) {
             double z1, z2;
             qs_rng_normal_pair(word[k][0], word[k][1], word[k][2], word[k][3], &z1, &z2);
+            failed += !same_bits(qs_lane_get(uniform, k),
+                                 qs_rng_uniform_from_bits(word[k][0], word[k][1]));
             if (!same_bits(qs_lane_get(first, k), z1) || !same_bits(qs_lane_get(second, k), z2)) {
                 if (failed < 5)
                     printf("FAIL W=%d lane %d: normal pair %a, %a; rng.c %a, %a\n", QS_W, k,
                            (double)qs_lane_get(first, k), (double)qs_lane_get(second, k), z1, z2);
                 ++failed;
             }
-            *checks += 2;
+            *checks += 3;
         }
     }
     {   /* a mask's lanes: its bits, get and set */
