@@ -46,8 +46,9 @@ static inline qs_lane qs_lane_atan2_branch_free(qs_lane y, qs_lane x)
 {
     const qs_lane_bits sign = ((qs_lane_bits){0} + 1) << 63;
     const qs_lane_bits x_sign = qs_lane_as_bits(x) & sign;
-    /* x's sign bit as a mask by a comparison of doubles (+-1 with x's sign): SSE2 has no 64-bit
-     * integer comparison, and GCC 12 fails to lower one here (an internal compiler error) */
+    /* x's sign bit as a mask by a comparison of doubles (+-1 with x's sign), not by
+     * qs_lane_mask_of_bits: SSE2 has no 64-bit integer comparison, which GCC then emulates
+     * (about 10 instructions more per SE(3) vehicle-step there; the same at AVX2) */
     const qs_lane_mask x_negative =
         qs_lane_from_bits(qs_lane_as_bits(qs_lane_splat(1)) | x_sign) < 0;
     qs_lane a = qs_lane_abs(y), b = qs_lane_abs(x);
