@@ -142,14 +142,19 @@ static void held_of_lane(const lane_laws *laws, lane_flight *fk, int k, int rigi
 /* What the flights still flying see at a tick (sim.c's qs_sim_measure): the ideal measurement,
  * the paper plant's (truth NULL: qs_lane_paper_measure) or the rigid body's
  * qs_lane_rigid_body_measure (truth), then, per flight where there is noise or an accelerometer
- * to read, qs_sim_measure or qs_sim_sense on the flight's own state. */
-static void tick_measurement(const lane_laws *laws, lane_flight *f, int count, unsigned ready,
-                             const qs_lane *x, int n_state, int n_rotors,
-                             const qs_lane_measurement *truth, qs_real t,
-                             qs_lane_measurement *m)
+ * to read, qs_sim_measure or qs_sim_sense on the flight's own state. Returns the measurement to
+ * read: m, or truth itself where every flight sees it as it is (not copied: at AVX-512 the copy
+ * was 1.7 kB per tick, a `rep movsq`). */
+static const qs_lane_measurement *tick_measurement(const lane_laws *laws, lane_flight *f,
+                                                   int count, unsigned ready, const qs_lane *x,
+                                                   int n_state, int n_rotors,
+                                                   const qs_lane_measurement *truth, qs_real t,
+                                                   qs_lane_measurement *m)
 {
     const int per_flight = f[0].sc->controller.wants_specific_force;
     int k;
+    if (truth && !laws->sensed_per_flight)
+        return truth;
     if (truth)
         *m = *truth;
     else
@@ -170,6 +175,7 @@ static void tick_measurement(const lane_laws *laws, lane_flight *f, int count, u
                                                          f[k].input, &f[k].wind, &ideal, &noisy));
         }
     }
+    return m;
 }
 
 /* The set-points of a tick into the controller's lanes (a set-point's were put once, a reference
@@ -194,25 +200,26 @@ static int moment_tick(lane_laws *laws, lane_flight *f, int count, unsigned read
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     const int sta = ctl->kind == QS_CONTROLLER_STA, pid = ctl->kind == QS_CONTROLLER_PID;
-    qs_lane_measurement m;
+    qs_lane_measurement seen;
+    const qs_lane_measurement *m;
     qs_lane_command command;
     qs_lane_mask nonfinite, ticked;
     qs_lane diag[12];
     int i, k, per_flight, failed = 0;
-    tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &m);
+    m = tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &seen);
     tick_setpoints(laws, f, count, flying);
     if (sta)
-        qs_lane_sta_update(&laws->sta, &laws->model, dt, &m, &laws->sp, laws->sta_position,
+        qs_lane_sta_update(&laws->sta, &laws->model, dt, m, &laws->sp, laws->sta_position,
                            laws->sta_attitude, &command, want_diag ? diag : NULL);
     else if (pid)   /* first: the group's first tick (its flights start together) */
         qs_lane_pid_update(&laws->pid, &laws->model, &laws->mixer, &laws->pid_memory, first, dt,
-                           &m, &laws->sp, &command, want_diag ? diag : NULL);
+                           m, &laws->sp, &command, want_diag ? diag : NULL);
     else
-        qs_lane_se3_update(&laws->se3, &laws->model, &m, &laws->sp, &command);
+        qs_lane_se3_update(&laws->se3, &laws->model, m, &laws->sp, &command);
     for (i = 0; i < 3; ++i)
         laws->moment[i] = command.torque[i];
     laws->input[QS_U] = command.thrust;   /* qs_command_to_paper_input of a body moment */
-    qs_lane_euler_accel_from_moment(laws->model.inertia, m.euler, m.euler_rate, laws->moment,
+    qs_lane_euler_accel_from_moment(laws->model.inertia, m->euler, m->euler_rate, laws->moment,
                                     &laws->input[QS_TAU_THETA]);
     nonfinite = qs_lane_nonfinite(laws->input, 4);
     if (truth) {   /* qs_command_to_rotor_speeds of a body moment */
@@ -255,20 +262,21 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready,
 {
     const qs_controller_params *ctl = &f[0].sc->controller;
     const qs_lane *euler_trig = laws->sensed_per_flight ? NULL : plant_trig;
-    qs_lane_measurement m;
+    qs_lane_measurement seen;
+    const qs_lane_measurement *m;
     qs_lane_command command;
     qs_lane diag[12];
     qs_lane_mask tilt, nonfinite;
     int status[QS_W], k, failed = 0;
     unsigned no_thrust, tilted, held;
-    tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &m);
+    m = tick_measurement(laws, f, count, ready, x, n_state, n_rotors, truth, t, &seen);
     tick_setpoints(laws, f, count, flying);
-    tilt = (qs_lane_abs(m.euler[0]) >= QS_PI / 2) | (qs_lane_abs(m.euler[1]) >= QS_PI / 2);
+    tilt = (qs_lane_abs(m->euler[0]) >= QS_PI / 2) | (qs_lane_abs(m->euler[1]) >= QS_PI / 2);
     if (ctl->kind == QS_CONTROLLER_FTSMC)
-        no_thrust = qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, euler_trig,
+        no_thrust = qs_lane_ftsmc_update(&laws->params, &laws->memory, t, 0, dt, m, euler_trig,
                                          &laws->sp, want_diag, &command, diag, status);
     else
-        no_thrust = qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, &m, euler_trig,
+        no_thrust = qs_lane_ntsmc_update(&laws->params, &laws->memory, t, 0, dt, m, euler_trig,
                                          &laws->sp, &command, diag, status);
     laws->input[QS_U] = command.thrust;
     laws->input[QS_TAU_THETA] = command.torque[0];
@@ -276,7 +284,7 @@ static int laws_tick(lane_laws *laws, lane_flight *f, int count, unsigned ready,
     laws->input[QS_TAU_PSI] = command.torque[2];
     nonfinite = qs_lane_nonfinite(laws->input, 4);   /* sim.c's input check */
     if (truth) {   /* the rigid body: the moment, the mixer, and the rotor speeds' check first */
-        qs_lane_moment_from_euler_accel(laws->model.inertia, m.euler, m.euler_rate,
+        qs_lane_moment_from_euler_accel(laws->model.inertia, m->euler, m->euler_rate,
                                         command.torque, laws->moment);
         laws->saturated = qs_lane_mixer_allocate(&laws->mixer, command.thrust, laws->moment,
                                                  laws->speed);
