@@ -34,10 +34,19 @@ What it does, and the assumptions (each also printed):
       back to back; latency = each argument waits for the previous result. Calls whose
       arguments are special (sin(0) and cos(0) of the wind heading) cost less than measured.
   (d) the floor, cycles per plant step, for the operations of (a) as written:
-        throughput bound = (adds + muls) / (scalar FP ops per cycle measured, 2 here: the core
-                           is built for baseline x86-64, SSE2, and -std=c99 turns off FMA
-                           contraction) + divisions x divsd reciprocal throughput + sqrt likewise
-                           + sum over libm calls of (calls x measured throughput per call);
+        throughput bound = arithmetic + divisions x divsd reciprocal throughput + sqrt likewise
+                           + sum over libm calls of (calls x measured throughput per call),
+                           where arithmetic = the largest of adds / (adds per cycle alone),
+                           muls / (muls per cycle alone) and (adds + muls) / (ops per cycle of
+                           adds and muls interleaved): each measured in (c), scalar SSE2 (the
+                           core is built for baseline x86-64, and -ffp-contract=off keeps FMA
+                           out). Where adds and multiplies share two pipes (Intel's cores) the
+                           last term is (adds + muls) / 2; where each has pipes of its own (AMD
+                           Zen: the mixed stream measured 2.9 per cycle on the VM's Zen 5,
+                           2026-12-25, against 2 for either alone) the larger of the first two
+                           can be the bound. Before 2026-12-25 the script took (adds + muls) / 2
+                           on every processor, which on Zen overstated the floor's cycles and
+                           the fraction reached;
         critical path    = the loop-carried dependency chain from one step's state to the next
                            (CRITICAL_PATH below) costed with the measured latencies;
         floor            = max of the two. Also shown: the issue's simple model,
@@ -337,6 +346,9 @@ static double clock_hz(void)
 #define FMA1(k) "vfmadd213sd %13, %12, %" #k "\n\t"
 #define FMA12 FMA1(0) FMA1(1) FMA1(2) FMA1(3) FMA1(4) FMA1(5) FMA1(6) FMA1(7) FMA1(8) \
     FMA1(9) FMA1(10) FMA1(11)
+#define MIXED12 "addsd %13, %0\n\t" "mulsd %12, %1\n\t" "addsd %13, %2\n\t" "mulsd %12, %3\n\t" \
+    "addsd %13, %4\n\t" "mulsd %12, %5\n\t" "addsd %13, %6\n\t" "mulsd %12, %7\n\t"        \
+    "addsd %13, %8\n\t" "mulsd %12, %9\n\t" "addsd %13, %10\n\t" "mulsd %12, %11\n\t"
 #define TWELVE(op) op " %12, %0\n\t" op " %12, %1\n\t" op " %12, %2\n\t" op " %12, %3\n\t" \
     op " %12, %4\n\t" op " %12, %5\n\t" op " %12, %6\n\t" op " %12, %7\n\t"               \
     op " %12, %8\n\t" op " %12, %9\n\t" op " %12, %10\n\t" op " %12, %11\n\t"
@@ -355,6 +367,10 @@ static void scalar_rates(void)
              TWELVE("mulsd") TWELVE("mulsd") : OUT12 : "x"(c)));
     TIME_ASM("div_throughput", 24, __asm__ volatile(TWELVE("divsd") TWELVE("divsd")
              : OUT12 : "x"(c)));
+    /* adds and multiplies interleaved, six chains each (enough for either's latency): where
+     * they issue to pipes of their own (AMD since Zen), more per cycle than either alone */
+    TIME_ASM("mixed_throughput", 120, __asm__ volatile(R4(MIXED12) R4(MIXED12) MIXED12 MIXED12
+             : OUT12 : "x"(c), "x"(d)));
     if (__builtin_cpu_supports("fma")) {
         /* a = a * c + d (AT&T vfmadd213sd d, c, a) on twelve chains */
         TIME_ASM("fma_throughput", 120, __asm__ volatile(
@@ -455,6 +471,11 @@ def to_cycles(mb: dict, hz: float) -> dict:
         else:
             cyc[op] = dict(TEXTBOOK_CYCLES[op])
             assumed.append(op)
+    if "mixed_throughput" in ns:
+        cyc["mixed"] = {"throughput": ns["mixed_throughput"][0] * hz * 1e-9}
+    else:   # no measurement: adds and multiplies share their pipes (the conservative case)
+        cyc["mixed"] = {"throughput": max(cyc["add"]["throughput"], cyc["mul"]["throughput"])}
+        assumed.append("mixed")
     if "fma_throughput" in ns:
         cyc["fma"] = {"throughput": ns["fma_throughput"][0] * hz * 1e-9}
     else:
@@ -637,8 +658,13 @@ def wall_time(repeats: int, record_every: int) -> dict:
 # the floor
 # --------------------------------------------------------------------------------------------
 def floor_model(counted: dict, cyc: dict) -> dict:
-    fp_ops_per_cycle = 1.0 / max(cyc["add"]["throughput"], cyc["mul"]["throughput"])
-    arith = (counted["add"] + counted["mul"]) / fp_ops_per_cycle
+    # adds on the add pipes, multiplies on the multiply pipes, both within the mixed stream's
+    # rate: the largest of the three is the bound (one term alone where the pipes are shared)
+    fp_ops_per_cycle = 1.0 / cyc["mixed"]["throughput"]
+    arith_terms = {"add": counted["add"] * cyc["add"]["throughput"],
+                   "mul": counted["mul"] * cyc["mul"]["throughput"],
+                   "add+mul": (counted["add"] + counted["mul"]) / fp_ops_per_cycle}
+    arith = max(arith_terms.values())
     div = counted["div"] * cyc["div"]["throughput"]
     sqrt = counted["sqrt"] * cyc["sqrt"]["throughput"]
     libm_tp = {name: n * cyc[name]["throughput"] for name, n in counted["libm_calls"].items()}
@@ -650,6 +676,7 @@ def floor_model(counted: dict, cyc: dict) -> dict:
     simple = counted["flops"] / fma_flops_per_cycle + sum(libm_lat.values())
     return {"scalar_fp_ops_per_cycle": fp_ops_per_cycle,
             "peak_scalar_flops_per_cycle_fma": fma_flops_per_cycle,
+            "arith_terms": arith_terms,
             "throughput_bound": {"arith": arith, "div": div, "sqrt": sqrt, "libm": libm_tp,
                                  "total": throughput},
             "critical_path": {"parts": path, "total": sum(path.values())},
@@ -808,7 +835,8 @@ def report(r: dict) -> None:
     print(f"    scalar double latency: add {cyc['add']['latency']:.2f}, mul "
           f"{cyc['mul']['latency']:.2f}, div {cyc['div']['latency']:.1f}; throughput: add "
           f"{1 / cyc['add']['throughput']:.2f}/cycle, mul "
-          f"{1 / cyc['mul']['throughput']:.2f}/cycle, "
+          f"{1 / cyc['mul']['throughput']:.2f}/cycle, add and mul interleaved "
+          f"{1 / cyc['mixed']['throughput']:.2f}/cycle, "
           f"FMA {1 / cyc['fma']['throughput']:.2f}/cycle (= "
           f"{2 / cyc['fma']['throughput']:.1f} flops/cycle), div 1 per "
           f"{cyc['div']['throughput']:.1f} cycles")
@@ -841,8 +869,12 @@ def report(r: dict) -> None:
     libm_parts = ", ".join(f"{k} {v:.0f}" for k, v in sorted(tb["libm"].items(),
                                                               key=lambda kv: -kv[1]))
     print("(d) the floor, cycles per plant step, for the operations counted in (a):")
-    print(f"    throughput bound = {c['add'] + c['mul']:.0f} add+mul / "
-          f"{fl['scalar_fp_ops_per_cycle']:.2f} per cycle ({tb['arith']:.0f}) + {c['div']:.0f} "
+    at = fl["arith_terms"]
+    print(f"    arithmetic = the largest of {c['add']:.0f} add / "
+          f"{1 / cyc['add']['throughput']:.2f} per cycle ({at['add']:.0f}), {c['mul']:.0f} mul / "
+          f"{1 / cyc['mul']['throughput']:.2f} ({at['mul']:.0f}) and {c['add'] + c['mul']:.0f} "
+          f"add+mul / {fl['scalar_fp_ops_per_cycle']:.2f} interleaved ({at['add+mul']:.0f})")
+    print(f"    throughput bound = arithmetic ({tb['arith']:.0f}) + {c['div']:.0f} "
           f"div ({tb['div']:.0f}) + {c['sqrt']:.0f} sqrt ({tb['sqrt']:.0f}) + libm "
           f"({libm_parts}) = {tb['total']:.0f}")
     parts = ", ".join(f"{k} {CRITICAL_PATH[k]} = {v:.0f}" for k, v in cp["parts"].items())
