@@ -6,8 +6,8 @@ scalar, sse2 and avx2. Prints the figure; asserts nothing; not part of the tests
 
 With --mix, also what those instructions are, per vehicle-step: callgrind's count of each
 instruction of the extension (--dump-instr), its mnemonic from objdump, in classes: the
-floating-point adds and subtractions, multiplies, divisions and square roots (a W-lane
-instruction counts once, so per vehicle-step it is 1/W of an operation per lane), the vector
+floating-point adds and subtractions, multiplies, divisions and square roots (an instruction
+over W lanes serves W flights, so it counts 1/W per vehicle-step), the vector
 moves, loads and stores, logic, comparisons, selects and conversions, and the integer and branch
 rest. The arithmetic classes are the floor's operations as compiled (benchmarks/floor.py counts
 them by hand for the paper flight); the rest is what the code spends around them.
