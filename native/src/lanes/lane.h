@@ -14,6 +14,7 @@
 #ifndef QUADSMC_LANE_H
 #define QUADSMC_LANE_H
 
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -307,11 +308,19 @@ static inline qs_lane_mask qs_lane_nonfinite(const qs_lane *x, int n)
     return (probe - probe) != 0;
 }
 
-/* |x| (the sign bit cleared) */
+/* |x| (the sign bit cleared): at one lane C's fabs, which compilers make one instruction on the
+ * floating-point register (through the integer bits GCC took the value to an integer register and
+ * back, three instructions and two crossings on the chain); over lanes the bits' AND. */
 static inline qs_lane qs_lane_abs(qs_lane x)
 {
+#if QS_W == 1 && defined(QS_USE_FLOAT)
+    return fabsf(x);
+#elif QS_W == 1
+    return fabs(x);
+#else
     const qs_real_bits sign = (qs_real_bits)1 << QS_REAL_SIGN_SHIFT;
     return qs_lane_from_bits(qs_lane_as_bits(x) & ~sign);
+#endif
 }
 
 #endif /* QUADSMC_LANE_H */
