@@ -65,6 +65,19 @@ What it does, and the assumptions (each also printed):
       qs_batch_run_isa at each ISA level the processor has (64 flights of the paper FTSMC run,
       10 s, one thread, metrics only, best of 3), as cycles per vehicle-step at the clock of (c).
       Fraction of the vector floor reached = (floor / W) / measured.
+  (f) the rigid body over lanes (crazyflie-circle SE(3), where the issue asks 20 M vehicle-steps/s
+      per core at AVX-512): no hand count, the arithmetic as compiled. benchmarks/
+      lane_instructions.py --mix counts under callgrind the floating-point adds, multiplies,
+      divisions and square roots the batch kernel executes (4 flights of 2 s; at one lane the
+      scalar build's, for the vector levels AVX2's, since valgrind has no AVX-512 and a group
+      step has the same operations at every width), per group step of W flights. The floor per
+      vehicle-step at W lanes = (the arithmetic bound of (d) on those counts + divisions and
+      square roots at their reciprocal throughput) / W, a W-lane instruction issuing at the
+      scalar rate as in (e). Against the batch kernel's measured cycles per vehicle-step (64
+      flights of 5 s, one thread, best of 3). Loads, stores, selects, loop control and the
+      instructions' dependences are not in this floor, so it is what no rearrangement of the
+      same arithmetic can beat. Skipped with --no-callgrind or --no-lanes, or without valgrind
+      and objdump.
 """
 from __future__ import annotations
 
@@ -713,6 +726,67 @@ def lanes_measure(hz: float, floor_cycles: float) -> list:
     return rows
 
 
+RIGID_CASE = ("crazyflie-circle", "se3")
+
+
+def rigid_lanes_measure(hz: float, cyc: dict) -> dict:
+    """(f): the rigid body's floor per vehicle-step at each ISA level from its arithmetic as
+    compiled (lane_instructions.py --mix under callgrind: the scalar build's at one lane, AVX2's
+    for the vector levels, whose group step has the same operations at every width) at the rates
+    of (c), against the batch kernel's measured cycles per vehicle-step."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import lane_instructions
+    from quadsmc import core, isa
+    from quadsmc.core import ffi, lib
+    from quadsmc.scenario import load_scenario, with_values
+    if not (shutil.which("valgrind") and shutil.which("objdump")):
+        return {"skipped": "needs valgrind and objdump"}
+    levels = isa.available()
+    names = [lv.name for lv in levels]
+    counted = {}
+    for level, width in (("scalar", 1), ("avx2", 4)):
+        if level not in names:
+            continue
+        try:
+            per_step, classes = lane_instructions.count(*RIGID_CASE, level, 4, 2.0, mix=True)
+        except lane_instructions.CountFailed as failed:
+            return {"skipped": str(failed)}
+        group = {name: v * width for name, v in classes}   # per group step of `width` flights
+        counted[level] = {"instructions_per_vehicle_step": per_step, "width": width,
+                          "per_group_step": group}
+    base = load_scenario(RIGID_CASE[0], {"sim.duration": 5.0})
+    flights = 64
+    array = core.to_c_array([with_values(base, {"sim.seed": 1 + i}) for i in range(flights)],
+                            RIGID_CASE[1])
+    out = ffi.new("qs_run_summary[]", flights)
+    rows = []
+    for level in levels:
+        source = counted.get("scalar" if level.width == 1 else "avx2")
+        if source is None:
+            continue
+        g = source["per_group_step"]
+        add, mul = g["fp add/sub"], g["fp mul"]
+        arith = max(add * cyc["add"]["throughput"], mul * cyc["mul"]["throughput"],
+                    (add + mul) * cyc["mixed"]["throughput"])
+        floor_group = (arith + g["fp div"] * cyc["div"]["throughput"]
+                       + g["fp sqrt"] * cyc["sqrt"]["throughput"])
+        best = float("inf")
+        for _ in range(3):
+            start = time.process_time()
+            lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0, 0, out, ffi.NULL,
+                                 ffi.NULL)
+            best = min(best, time.process_time() - start)
+        rate = sum(int(out[i].n_steps) for i in range(flights)) / best
+        floor = floor_group / level.width   # a group step serves level.width flights
+        measured = hz / rate
+        rows.append({"level": level.name, "lanes": level.width, "vehicle_steps_per_s": rate,
+                     "cycles_per_vehicle_step": measured,
+                     "arithmetic_floor_cycles_per_vehicle_step": floor,
+                     "floor_vehicle_steps_per_s": hz / floor,
+                     "fraction_of_floor": floor / measured})
+    return {"case": "/".join(RIGID_CASE), "counted": counted, "levels": rows}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of text")
@@ -756,6 +830,8 @@ def main(argv=None) -> int:
         result["ipc"] = cg["instructions_per_step"] / measured_cycles
     if not args.no_lanes:
         result["lanes"] = lanes_measure(hz, fl["floor"])
+        if not args.no_callgrind:
+            result["rigid_lanes"] = rigid_lanes_measure(hz, cyc)
     if args.json:
         print(json.dumps(result, indent=2, default=str))
         return 0
@@ -907,6 +983,25 @@ def report(r: dict) -> None:
                   f"{row['cycles_per_vehicle_step']:15.0f} "
                   f"{row['vector_floor_cycles_per_vehicle_step']:12.0f} "
                   f"{row['fraction_of_vector_floor']:8.2f}")
+    rl = r.get("rigid_lanes")
+    if rl and rl.get("skipped"):
+        print(f"(f) the rigid body over lanes: skipped ({rl['skipped']})")
+    elif rl:
+        print(f"(f) the rigid body over lanes ({rl['case']}, 64 flights of 5 s, one thread): the "
+              "floor of its floating-point instructions as compiled (callgrind and objdump; the "
+              "vector levels' from AVX2's group step) at the rates of (c), per vehicle-step:")
+        for level, n in rl["counted"].items():
+            g = n["per_group_step"]
+            print(f"    {level} ({n['width']} lanes): {n['instructions_per_vehicle_step']:,.0f} "
+                  f"instructions per vehicle-step; per group step {g['fp add/sub']:,.0f} add/sub, "
+                  f"{g['fp mul']:,.0f} mul, {g['fp div']:.0f} div, {g['fp sqrt']:.0f} sqrt")
+        print(f"    {'level':8s} {'lanes':>5s} {'M veh-steps/s':>13s} {'cycles/veh-step':>15s} "
+              f"{'arith floor':>11s} {'floor M/s':>9s} {'fraction':>8s}")
+        for row in rl["levels"]:
+            print(f"    {row['level']:8s} {row['lanes']:5d} {row['vehicle_steps_per_s'] / 1e6:13.2f} "
+                  f"{row['cycles_per_vehicle_step']:15.0f} "
+                  f"{row['arithmetic_floor_cycles_per_vehicle_step']:11.0f} "
+                  f"{row['floor_vehicle_steps_per_s'] / 1e6:9.1f} {row['fraction_of_floor']:8.2f}")
     print("caveats: a 2-vCPU VM on a shared host: clock and timings move by several per cent "
           "between runs (and more when the other vCPU is busy); the floor is for these "
           "operations as written, so removing operations lowers it; libm costs depend on the "

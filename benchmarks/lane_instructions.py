@@ -91,6 +91,35 @@ def instruction_mix(callgrind_out: str, extension: str, steps: int) -> list:
     return [(c, totals[c] / steps) for c in order]
 
 
+class CountFailed(RuntimeError):
+    """valgrind (or the flights under it) failed; the message says how."""
+
+
+def count(scenario: str, controller: str, level: str, flights: int, duration: float,
+          mix: bool = False):
+    """(instructions per vehicle-step, [(class, per vehicle-step)] or None) of the flights at one
+    level, counted under valgrind in a child process; needs valgrind (and objdump for mix)."""
+    with tempfile.TemporaryDirectory(prefix="quadsmc-mix-") as work:
+        out_file = os.path.join(work, "callgrind.out") if mix else "/dev/null"
+        command = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}",
+                   "--toggle-collect=qs_batch_run_isa*", sys.executable,
+                   os.path.abspath(__file__), scenario, controller, level, "--flights",
+                   str(flights), "--duration", str(duration), "--child"]
+        if mix:
+            command[2:2] = ["--dump-instr=yes", "--compress-pos=no", "--compress-strings=no"]
+        done = subprocess.run(command, capture_output=True, text=True)
+        steps = re.search(r"steps=(\d+)", done.stdout)
+        collected = re.search(r"Collected : ([\d,]+)", done.stderr)
+        if done.returncode != 0 or not steps or not collected:
+            raise CountFailed(f"the run under valgrind failed:\n{done.stderr[-2000:]}")
+        n_steps = int(steps.group(1))
+        per_step = int(collected.group(1).replace(",", "")) / n_steps
+        if not mix:
+            return per_step, None
+        from quadsmc import _core
+        return per_step, instruction_mix(out_file, _core.__file__, n_steps)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
@@ -112,30 +141,17 @@ def main() -> int:
     if args.mix and shutil.which("objdump") is None:
         print("lane_instructions: --mix needs objdump (apt-get install binutils)", file=sys.stderr)
         return 2
-    work = tempfile.TemporaryDirectory(prefix="quadsmc-mix-")
-    out_file = os.path.join(work.name, "callgrind.out") if args.mix else "/dev/null"
-    command = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}",
-               "--toggle-collect=qs_batch_run_isa*", sys.executable, __file__, args.scenario,
-               args.controller, args.level, "--flights", str(args.flights), "--duration",
-               str(args.duration), "--child"]
-    if args.mix:
-        command[2:2] = ["--dump-instr=yes", "--compress-pos=no", "--compress-strings=no"]
-    done = subprocess.run(command, capture_output=True, text=True)
-    steps = re.search(r"steps=(\d+)", done.stdout)
-    collected = re.search(r"Collected : ([\d,]+)", done.stderr)
-    if done.returncode != 0 or not steps or not collected:
-        print(f"lane_instructions: the run under valgrind failed:\n{done.stderr[-2000:]}",
-              file=sys.stderr)
+    try:
+        per_step, classes = count(args.scenario, args.controller, args.level, args.flights,
+                                  args.duration, args.mix)
+    except CountFailed as failed:
+        print(f"lane_instructions: {failed}", file=sys.stderr)
         return 1
-    instructions = int(collected.group(1).replace(",", ""))
     print(f"{args.scenario} {args.controller} {args.level}: "
-          f"{instructions / int(steps.group(1)):.0f} instructions per vehicle-step "
+          f"{per_step:.0f} instructions per vehicle-step "
           f"({args.flights} flights of {args.duration:g} s)")
-    if args.mix:
-        from quadsmc import _core
-        for name, per_step in instruction_mix(out_file, _core.__file__, int(steps.group(1))):
-            print(f"  {name:40s} {per_step:8.1f}")
-    work.cleanup()
+    for name, per_vehicle_step in classes or []:
+        print(f"  {name:40s} {per_vehicle_step:8.1f}")
     return 0
 
 
