@@ -168,9 +168,14 @@ OPS = {
     # plant.c: qs_plant_derivative + rotor_axis, 4 RK4 stages: u/m [1 div]; b3 = (-sin th,
     # cos th sin ph, cos th cos ph) [2 mul, sin/cos of theta and phi: GCC makes 2 sincos];
     # v_dot = (u/m) b3 + Gamma + drag [3 mul 6 add]; - g [1 add]; 3 angular [3 add].
-    "plant derivative": dict(where="plant.c: qs_plant_derivative", per_step=4, add=10, mul=5,
-                             div=1, libm={"sincos": 2},
-                             note="drag skipped (d_xy = d_z = cd_area = 0)"),
+    # The first stage takes the tick's sines and cosines of the same state (issue 10:
+    # lanes/paper_plant_lane.h's qs_lane_paper_trig, shared with the laws), so only stages 2-4
+    # call qs_sincos: 6 calls a step, with the controller's 2 the 8 callgrind counts (recounted
+    # 2026-12-25; the rest of the table was not).
+    "plant derivative": dict(where="lanes/paper_plant_lane.h: qs_lane_paper_rk4", per_step=4,
+                             add=10, mul=5, div=1, libm={"sincos": 1.5},
+                             note="drag skipped (d_xy = d_z = cd_area = 0); sincos in 3 of 4 "
+                                  "stages"),
     # sim.c: rk4_step -- the three stage states tmp = x + c h k (12 states each), c h once.
     "RK4 stage states": dict(where="sim.c: rk4_step", per_step=3, add=12, mul=12),
     "RK4 stage constant": dict(where="sim.c: rk4_step", per_step=1, mul=1, note="0.5 h"),
