@@ -675,13 +675,18 @@ def wall_time(repeats: int, record_every: int) -> dict:
 # --------------------------------------------------------------------------------------------
 # the floor
 # --------------------------------------------------------------------------------------------
+def arithmetic_terms(adds: float, muls: float, cyc: dict) -> dict:
+    """Cycles of the adds at the rate of adds alone, of the multiplies alone, and of both at the
+    interleaved rate; their largest is the arithmetic's bound."""
+    return {"add": adds * cyc["add"]["throughput"], "mul": muls * cyc["mul"]["throughput"],
+            "add+mul": (adds + muls) * cyc["mixed"]["throughput"]}
+
+
 def floor_model(counted: dict, cyc: dict) -> dict:
     # adds on the add pipes, multiplies on the multiply pipes, both within the mixed stream's
     # rate: the largest of the three is the bound (one term alone where the pipes are shared)
     fp_ops_per_cycle = 1.0 / cyc["mixed"]["throughput"]
-    arith_terms = {"add": counted["add"] * cyc["add"]["throughput"],
-                   "mul": counted["mul"] * cyc["mul"]["throughput"],
-                   "add+mul": (counted["add"] + counted["mul"]) / fp_ops_per_cycle}
+    arith_terms = arithmetic_terms(counted["add"], counted["mul"], cyc)
     arith = max(arith_terms.values())
     div = counted["div"] * cyc["div"]["throughput"]
     sqrt = counted["sqrt"] * cyc["sqrt"]["throughput"]
@@ -703,10 +708,23 @@ def floor_model(counted: dict, cyc: dict) -> dict:
                             "libm_at_latency": libm_lat, "total": simple}}
 
 
+def batch_rate(array, flights: int, level, out) -> float:
+    """Vehicle-steps per CPU second of qs_batch_run_isa on the flights at one level, one
+    thread, metrics only, best of 3."""
+    from quadsmc.core import ffi, lib
+    best = float("inf")
+    for _ in range(3):
+        start = time.process_time()
+        lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0, 0, out, ffi.NULL,
+                             ffi.NULL)
+        best = min(best, time.process_time() - start)
+    return sum(int(out[i].n_steps) for i in range(flights)) / best
+
+
 def lanes_measure(hz: float, floor_cycles: float) -> list:
     """(e): the batch kernel at each ISA level against the scalar floor / W."""
     from quadsmc import core, isa
-    from quadsmc.core import ffi, lib
+    from quadsmc.core import ffi
     from quadsmc.scenario import load_scenario, with_values
     base = load_scenario("paper", {"sim.duration": 10.0})
     flights = 64
@@ -715,13 +733,7 @@ def lanes_measure(hz: float, floor_cycles: float) -> list:
     out = ffi.new("qs_run_summary[]", flights)
     rows = []
     for level in isa.available():
-        best = float("inf")
-        for _ in range(3):
-            start = time.process_time()
-            lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0, 0, out, ffi.NULL,
-                                 ffi.NULL)
-            best = min(best, time.process_time() - start)
-        rate = sum(int(out[i].n_steps) for i in range(flights)) / best
+        rate = batch_rate(array, flights, level, out)
         measured = hz / rate
         vector_floor = floor_cycles / level.width
         rows.append({"level": level.name, "lanes": level.width, "vehicle_steps_per_s": rate,
@@ -742,7 +754,7 @@ def rigid_lanes_measure(hz: float, cyc: dict) -> dict:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import lane_instructions
     from quadsmc import core, isa
-    from quadsmc.core import ffi, lib
+    from quadsmc.core import ffi
     from quadsmc.scenario import load_scenario, with_values
     if not (shutil.which("valgrind") and shutil.which("objdump")):
         return {"skipped": "needs valgrind and objdump"}
@@ -770,18 +782,10 @@ def rigid_lanes_measure(hz: float, cyc: dict) -> dict:
         if source is None:
             continue
         g = source["per_group_step"]
-        add, mul = g["fp add/sub"], g["fp mul"]
-        arith = max(add * cyc["add"]["throughput"], mul * cyc["mul"]["throughput"],
-                    (add + mul) * cyc["mixed"]["throughput"])
+        arith = max(arithmetic_terms(g["fp add/sub"], g["fp mul"], cyc).values())
         floor_group = (arith + g["fp div"] * cyc["div"]["throughput"]
                        + g["fp sqrt"] * cyc["sqrt"]["throughput"])
-        best = float("inf")
-        for _ in range(3):
-            start = time.process_time()
-            lib.qs_batch_run_isa(array, flights, 1, level.index, ffi.NULL, 0, 0, out, ffi.NULL,
-                                 ffi.NULL)
-            best = min(best, time.process_time() - start)
-        rate = sum(int(out[i].n_steps) for i in range(flights)) / best
+        rate = batch_rate(array, flights, level, out)
         floor = floor_group / level.width   # a group step serves level.width flights
         measured = hz / rate
         rows.append({"level": level.name, "lanes": level.width, "vehicle_steps_per_s": rate,
@@ -997,7 +1001,8 @@ def report(r: dict) -> None:
               "vector levels' from AVX2's group step) at the rates of (c), per vehicle-step:")
         for level, n in rl["counted"].items():
             g = n["per_group_step"]
-            print(f"    {level} ({n['width']} lanes): {n['instructions_per_vehicle_step']:,.0f} "
+            lanes = f"{n['width']} lane" + ("s" if n["width"] > 1 else "")
+            print(f"    {level} ({lanes}): {n['instructions_per_vehicle_step']:,.0f} "
                   f"instructions per vehicle-step; per group step {g['fp add/sub']:,.0f} add/sub, "
                   f"{g['fp mul']:,.0f} mul, {g['fp div']:.0f} div, {g['fp sqrt']:.0f} sqrt")
         print(f"    {'level':8s} {'lanes':>5s} {'M veh-steps/s':>13s} {'cycles/veh-step':>15s} "
