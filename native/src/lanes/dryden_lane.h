@@ -9,9 +9,10 @@
  * with u's spare variate. What stays per flight: the filter coefficients, recomputed by
  * dryden.c's own cache (qs_dryden_coeffs_at) for the lanes whose airspeed moved past the
  * tolerance. The Box-Muller pair is normal_lane.h's over lanes in double (rng.c's
- * qs_rng_normal_pair is it at one lane), lane by lane in float. The world-frame turbulence of each step is written to the flight's
- * qs_wind_state, where the kernel's winds and records read it; the rest of that state (its
- * filters, streams and airspeed) is left as it was at the start and is not read. */
+ * qs_rng_normal_pair is it at one lane), lane by lane in float. The world-frame turbulence of
+ * each step is written to the flight's qs_wind_state, where the kernel's winds and records read
+ * it; the rest of that state (its filters, streams and airspeed) is left as it was at the start
+ * and is not read. */
 #ifndef QUADSMC_DRYDEN_LANE_H
 #define QUADSMC_DRYDEN_LANE_H
 

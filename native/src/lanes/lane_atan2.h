@@ -7,7 +7,8 @@
  *     where it is below 2^-900 (exact, the ratio kept), so that the sums below stay finite and
  *     normal.
  *  2. t = a / b falls in one of five intervals, found by comparing a with multiples of b, and
- *     atan t = c_hi + c_lo + atan r (c_hi + c_lo: atan c in two parts) with r formed from a and b (t itself is never rounded):
+ *     atan t = c_hi + c_lo + atan r (c_hi + c_lo: atan c in two parts) with r formed from a and
+ *     b (t itself is never rounded):
  *         [0, 7/16)       atan r,                  r = a / b
  *         [7/16, 11/16)   atan(1/2) + atan r,      r = (a - b/2) / (b + a/2)
  *         [11/16, 19/16)  atan(1) + atan r,        r = (a - b) / (b + a)
@@ -113,8 +114,14 @@ static inline qs_lane qs_lane_atan2_branch_free(qs_lane y, qs_lane x)
  * one-lane kernel (the rigid body's measurement calls it three times a tick) it made that kernel
  * 6 to 12 % slower for the same instructions, and so did a call to elementary.c's qs_atan2 in
  * another unit (alternated runs): GCC then saves every vector register around the call, where for
- * a static function it knows which ones the callee uses. */
-__attribute__((noinline, unused)) static qs_lane qs_lane_atan2(qs_lane y, qs_lane x)
+ * a static function it knows which ones the callee uses. Other compilers: a plain static
+ * function. */
+#if defined(__GNUC__)
+#define QS_ATAN2_ONE_LANE __attribute__((noinline, unused)) static
+#else
+#define QS_ATAN2_ONE_LANE static
+#endif
+QS_ATAN2_ONE_LANE qs_lane qs_lane_atan2(qs_lane y, qs_lane x)
 {
     return qs_lane_atan2_branch_free(y, x);
 }

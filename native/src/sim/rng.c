@@ -10,7 +10,6 @@
 #include "../lanes/normal_lane.h"
 #include "../lanes/philox_lane.h"
 
-
 /* Philox4x32-10: lanes/philox_lane.h at one lane (the batch kernel's lanes run the same rounds). */
 void qs_philox4x32_10(const uint32_t counter[4], const uint32_t key[2], uint32_t out[4])
 {
@@ -72,8 +71,9 @@ double qs_rng_uniform(qs_rng *rng)
 /* Box-Muller on the uniforms of words (w0, w1) and (w2, w3): r = sqrt(-2 ln u1), first
  * r cos 2 pi u2, second r sin 2 pi u2; |z| <= 8.57 since u1 >= 2^-53. The one evaluation of the
  * pair for qs_rng_normal (and the kernel's lanes in float). In double it is lanes/normal_lane.h
- * at one lane, as the kernel's turbulence is at W lanes (the core's own log, sine and cosine: the same bits whatever the host's libm); the
- * float build (whose simulations fly no turbulence) keeps libm's in double. */
+ * at one lane, as the kernel's turbulence is at W lanes (the core's own log, sine and cosine:
+ * the same bits whatever the host's libm); the float build (whose simulations fly no
+ * turbulence) keeps libm's in double. */
 void qs_rng_normal_pair(uint32_t w0, uint32_t w1, uint32_t w2, uint32_t w3, double *first,
                         double *second)
 {
