@@ -759,18 +759,19 @@ def rigid_lanes_measure(hz: float, cyc: dict) -> dict:
     if not (shutil.which("valgrind") and shutil.which("objdump")):
         return {"skipped": "needs valgrind and objdump"}
     levels = isa.available()
-    names = [lv.name for lv in levels]
     counted = {}
-    for level, width in (("scalar", 1), ("avx2", 4)):
-        if level not in names:
+    for level in levels:
+        if level.name not in ("scalar", "avx2"):
             continue
         try:
-            per_step, classes = lane_instructions.count(*RIGID_CASE, level, 4, 2.0, mix=True)
+            per_step, classes = lane_instructions.count(*RIGID_CASE, level.name, 4, 2.0,
+                                                        mix=True)
         except lane_instructions.CountFailed as failed:
             return {"skipped": str(failed)}
-        group = {name: v * width for name, v in classes}   # per group step of `width` flights
-        counted[level] = {"instructions_per_vehicle_step": per_step, "width": width,
-                          "per_group_step": group}
+        # per group step of level.width flights
+        group = {name: v * level.width for name, v in classes}
+        counted[level.name] = {"instructions_per_vehicle_step": per_step, "width": level.width,
+                               "per_group_step": group}
     base = load_scenario(RIGID_CASE[0], {"sim.duration": 5.0})
     flights = 64
     array = core.to_c_array([with_values(base, {"sim.seed": 1 + i}) for i in range(flights)],

@@ -31,7 +31,7 @@ CLASSES = [
     ("fp mul", r"v?mul[sp]d$"),
     ("fp div", r"v?div[sp]d$"),
     ("fp sqrt", r"v?sqrt[sp]d$"),
-    ("fp fused multiply-add", r"vf n?m(add|sub)".replace(" ", "")),
+    ("fp fused multiply-add", r"vfn?m(add|sub)"),
     ("vector move, load, store, shuffle",
      r"v?(mov(ap|up|sd|q|dq|hp|lp|ddup)|movdq[au]|vmovdq|broadcast|unpck|perm|shuf|insert|"
      r"extract|vmov)"),
