@@ -5,8 +5,8 @@
  * parts (sinusoids.c) against the closed form: in float as accurate as at t = 0, in double within
  * 1e-10 of the amplitude; in double, the core's cube root (lanes/lane_cbrt.h) against long double
  * and, where libm is glibc's, bit for bit against its cbrt, and the core's atan2
- * (lanes/lane_atan2.h) against long double and C99's special values. Built strict, sanitized and float by
- * native/Makefile. */
+ * (lanes/lane_atan2.h) against long double and C99's special values. Built strict, sanitized
+ * and float by native/Makefile. */
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -211,6 +211,13 @@ static void test_sin_cos_are_the_lane_bits(void)
 }
 
 #ifndef QS_USE_FLOAT
+/* A uniform in [0, 1) from a 64-bit LCG (Knuth's MMIX constants), 53 bits. */
+static double lcg_unit(unsigned long long *state)
+{
+    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*state >> 11) * 0x1p-53;
+}
+
 /* The core's cbrt (glibc's method over lanes, at one lane): within 4 ulp of the long-double cube
  * root (glibc's own bound for its cbrt; 3.4 measured: cbrt(-27) is -3 - 4e-16 there too) and, on
  * glibc, libm's very bits, over every binade of double (subnormals included, both
@@ -224,9 +231,7 @@ static void test_cbrt(void)
     int e, j, k;
     for (e = -1074; e <= 1023; ++e)
         for (j = 0; j < 2000; ++j) {
-            double x;
-            state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-            x = ldexp(1.0 + (double)(state >> 11) * 0x1p-53, e);   /* [2^e, 2^(e+1)) */
+            double x = ldexp(1.0 + lcg_unit(&state), e);   /* [2^e, 2^(e+1)) */
             if (j & 1)
                 x = -x;
             {
@@ -259,12 +264,6 @@ static void test_cbrt(void)
 static double atan2_ulps(double y, double x)
 {
     return ulps(qs_lane_atan2(y, x), atan2l((long double)y, (long double)x));
-}
-
-static double lcg_unit(unsigned long long *state)
-{
-    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*state >> 11) * 0x1p-53;
 }
 
 static void test_atan2(void)
